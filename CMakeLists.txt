@@ -1,0 +1,95 @@
+# rigstream — one source tree, two targets: native (CLI, tests, benchmarks, fuzz replays) and
+# WebAssembly (Emscripten; see cmake/RigstreamWasm.cmake). The decoder core in src/ is compiled
+# unchanged by both.
+cmake_minimum_required(VERSION 3.20)
+project(rigstream VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(RIGSTREAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(RIGSTREAM_THIRD_PARTY "${CMAKE_CURRENT_SOURCE_DIR}/third_party" CACHE PATH
+    "Where tools/setup.sh put fetched sources (simdjson.cpp)")
+
+if(RIGSTREAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# --- simdjson: Debian ships the single header; its simdjson.cpp comes from the source package.
+set(SIMDJSON_DIR "${RIGSTREAM_THIRD_PARTY}/simdjson")
+if(NOT EXISTS "${SIMDJSON_DIR}/simdjson.cpp")
+  message(FATAL_ERROR "simdjson.cpp not found in ${SIMDJSON_DIR}: run tools/setup.sh (npm test does)")
+endif()
+add_library(rigstream_simdjson STATIC "${SIMDJSON_DIR}/simdjson.cpp")
+target_include_directories(rigstream_simdjson SYSTEM PUBLIC "${SIMDJSON_DIR}")
+# Always optimised: a debug simdjson would dominate every test and benchmark.
+target_compile_options(rigstream_simdjson PRIVATE -O2)
+if(EMSCRIPTEN)
+  target_compile_definitions(rigstream_simdjson PUBLIC SIMDJSON_EXCEPTIONS=0)
+endif()
+
+# --- the decoder core: everything in src/, no dependency but simdjson.
+file(GLOB_RECURSE RIGSTREAM_CORE_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(rigstream_core STATIC ${RIGSTREAM_CORE_SOURCES})
+target_include_directories(rigstream_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
+                                          PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+target_link_libraries(rigstream_core PUBLIC rigstream_simdjson)
+target_compile_options(rigstream_core PRIVATE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+find_package(glm CONFIG QUIET)
+if(glm_FOUND)
+  target_link_libraries(rigstream_core PUBLIC glm::glm)
+else()
+  find_path(GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
+  target_include_directories(rigstream_core SYSTEM PUBLIC "${GLM_INCLUDE_DIR}")
+endif()
+
+if(EMSCRIPTEN)
+  include(cmake/RigstreamWasm.cmake OPTIONAL)
+  return()
+endif()
+
+# --- native only: libzfp (encoder for tools, oracle for tests, baseline for benchmarks).
+find_package(zfp CONFIG REQUIRED)
+
+file(GLOB_RECURSE RIGSTREAM_TOOL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tools/lib/*.cpp")
+add_library(rigstream_tools STATIC ${RIGSTREAM_TOOL_SOURCES})
+target_include_directories(rigstream_tools PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/tools/lib")
+target_link_libraries(rigstream_tools PUBLIC rigstream_core zfp::zfp)
+target_compile_options(rigstream_tools PRIVATE -Wall -Wextra)
+
+file(GLOB RIGSTREAM_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tools/cli/*.cpp")
+add_executable(rigstream ${RIGSTREAM_CLI_SOURCES})
+target_link_libraries(rigstream PRIVATE rigstream_tools)
+target_compile_options(rigstream PRIVATE -Wall -Wextra)
+
+enable_testing()
+find_package(Catch2 REQUIRED)
+include(Catch)
+file(GLOB RIGSTREAM_TEST_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/native_tests/*.cpp")
+add_executable(rigstream_tests ${RIGSTREAM_TEST_SOURCES})
+target_link_libraries(rigstream_tests PRIVATE rigstream_tools Catch2::Catch2)
+target_compile_definitions(rigstream_tests PRIVATE
+  RIGSTREAM_SHARED_DATA="${CMAKE_CURRENT_SOURCE_DIR}/../shared/data"
+  RIGSTREAM_CLI_PATH="$<TARGET_FILE:rigstream>")
+add_dependencies(rigstream_tests rigstream)
+set(RIGSTREAM_TEST_LABEL native)
+if(RIGSTREAM_SANITIZE)
+  set(RIGSTREAM_TEST_LABEL sanitize)
+endif()
+catch_discover_tests(rigstream_tests PROPERTIES LABELS ${RIGSTREAM_TEST_LABEL})
+
+file(GLOB RIGSTREAM_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp")
+if(RIGSTREAM_BENCH_SOURCES)
+  add_executable(rigstream_bench ${RIGSTREAM_BENCH_SOURCES})
+  target_link_libraries(rigstream_bench PRIVATE rigstream_tools)
+endif()
+
+# Fuzz targets (fuzz/*.cpp, each defining LLVMFuzzerTestOneInput) build in every build with a
+# replay main, so ctest replays the checked-in corpus and the targets never rot.
+include(cmake/RigstreamFuzz.cmake OPTIONAL)

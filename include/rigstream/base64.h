@@ -1,0 +1,28 @@
+// rigstream/base64.h — standard-alphabet base64 (RFC 4648 section 4) with '=' padding.
+//
+// Safe for untrusted input: the decoded size is computed and checked before writing, and bad
+// characters, bad padding and lengths that are not a multiple of 4 are rejected with the offset.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rigstream/error.h"
+
+namespace rigstream {
+namespace base64 {
+
+// Exact decoded size of a well-formed input of `size` characters (padding counted); 0 if the
+// length is not a multiple of 4.
+size_t decoded_size(const char* text, size_t size) noexcept;
+
+// Decodes into `out` (resized). Errors: base64_invalid with a message naming the offset.
+Error decode(const char* text, size_t size, std::vector<uint8_t>& out);
+
+// Encoding, for tools and tests.
+std::string encode(const uint8_t* data, size_t size);
+
+}  // namespace base64
+}  // namespace rigstream

@@ -1,0 +1,69 @@
+// rigstream/segment.h — decoding a rig JSON v0.3.0 segment into float32 arrays.
+//
+// A Segment keeps every decoded float of every rig in one contiguous arena, so a wrapper (the
+// WASM build) can hand out typed-array views without copying: each rig names its fields as
+// (offset, count) ranges into Segment::arena.
+//
+// decode_segment() is safe for untrusted input: sizes, counts and frame ranges are checked
+// against Limits with overflow-safe arithmetic before any allocation, and every error names the
+// JSON path where it was found ("rigs[1].boneRot").
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rigstream/error.h"
+#include "rigstream/limits.h"
+#include "rigstream/zfp_decoder.h"
+
+namespace rigstream {
+
+// A range of floats inside Segment::arena. count == 0 for an absent field.
+struct FieldRange {
+  uint64_t offset = 0;
+  uint64_t count = 0;
+};
+
+// What the zfp stream of one field looked like (for `rigstream info` and diagnostics).
+struct FieldInfo {
+  bool present = false;
+  uint64_t compressed_bytes = 0;  // after base64 decoding
+  zfp::Header header;
+};
+
+enum class Field : uint8_t { loc = 0, boneRot = 1, boneOff = 2, boneLen = 3 };
+constexpr int kFieldCount = 4;
+const char* field_name(Field field) noexcept;  // "loc", "boneRot", "boneOff", "boneLen"
+
+struct Rig {
+  std::string id, type, name;
+  int64_t startFrame = 0, endFrame = 0;  // inclusive; the header's unless the rig overrides
+  uint32_t numRot = 0, numOff = 0, numLen = 0;
+  FieldRange fields[kFieldCount];
+  FieldInfo info[kFieldCount];
+
+  uint64_t frame_count() const { return static_cast<uint64_t>(endFrame - startFrame) + 1; }
+  const FieldRange& field(Field f) const { return fields[static_cast<int>(f)]; }
+};
+
+struct Segment {
+  std::string version;
+  int64_t startFrame = 0, endFrame = 0;
+  double fps = 0;
+  std::vector<Rig> rigs;
+  std::vector<float> arena;  // every rig's loc, boneRot, boneOff, boneLen
+
+  const float* data(const FieldRange& r) const { return arena.data() + r.offset; }
+};
+
+struct DecodeOptions {
+  Limits limits;
+  bool strict_version = true;  // false: accept any version string (DESIGN.md, format decision 5)
+};
+
+// Parses and decodes a whole segment. `json` need not be NUL-terminated or padded.
+Result<Segment> decode_segment(const uint8_t* json, size_t size, const DecodeOptions& options = {});
+
+}  // namespace rigstream

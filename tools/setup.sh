@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Installs everything rigstream needs on a Debian bookworm machine, idempotently.
+# Called by `npm test` and `npm start` (through tools/ensure-built.mjs); safe to run again.
+#   - Debian packages (compilers, zfp, simdjson, GLM, Catch2, Emscripten, Chromium)
+#   - simdjson's simdjson.cpp from Debian's *source* package (the binary package ships only the header)
+#   - npm dependencies
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+third_party="$root/third_party"
+
+packages=(cmake make g++ clang libclang-rt-14-dev pkg-config
+          libzfp-dev zfp libsimdjson-dev libglm-dev catch2
+          emscripten binaryen chromium dpkg-dev)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+sudo_cmd=()
+if [ "$(id -u)" != 0 ]; then sudo_cmd=(sudo); fi
+
+# deb-src entry so that `apt-get source simdjson` works (bookworm ships simdjson.cpp only in source)
+src_list=/etc/apt/sources.list.d/rigstream-src.sources
+need_update=0
+if [ ! -f "$src_list" ]; then
+  "${sudo_cmd[@]}" tee "$src_list" >/dev/null <<'SRC'
+Types: deb-src
+URIs: http://deb.debian.org/debian
+Suites: bookworm
+Components: main
+Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
+SRC
+  need_update=1
+fi
+
+if [ ${#missing[@]} -gt 0 ] || [ $need_update = 1 ]; then
+  echo "setup: apt-get update" >&2
+  "${sudo_cmd[@]}" apt-get update -qq
+fi
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi
+
+simdjson_src="$third_party/simdjson/simdjson.cpp"
+if [ ! -f "$simdjson_src" ]; then
+  echo "setup: fetching simdjson source package" >&2
+  tmp="$(mktemp -d)"
+  (cd "$tmp" && apt-get source -qq --download-only simdjson >&2 && dpkg-source -x --no-check ./*.dsc src >/dev/null 2>&1)
+  mkdir -p "$third_party/simdjson"
+  found="$(find "$tmp/src" -path '*singleheader/simdjson.cpp' | head -1)"
+  [ -n "$found" ] || { echo "setup: simdjson.cpp not found in the source package" >&2; exit 1; }
+  cp "$found" "$simdjson_src"
+  cp "$(dirname "$found")/simdjson.h" "$third_party/simdjson/simdjson.h"
+  rm -rf "$tmp"
+fi
+
+if [ ! -f "$root/node_modules/.package-lock.json" ] || [ "$root/package-lock.json" -nt "$root/node_modules/.package-lock.json" ]; then
+  echo "setup: npm install" >&2
+  (cd "$root" && npm install --no-audit --no-fund >&2)
+fi
+echo "setup: ok" >&2

@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# `npm test`: installs what is missing, builds, and runs every test suite.
+#   1. native Catch2 suite (ctest), Release build in build/
+#   2. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/
+#   3. node --test suites (npm package through WASM), when present
+#   4. browser tests (playwright-core + Debian chromium), when present
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bash tools/setup.sh
+jobs="$(nproc 2>/dev/null || echo 2)"
+
+echo "== native build and tests (build/)"
+bash tools/native-build.sh build
+ctest --test-dir build --output-on-failure -j "$jobs"
+
+echo "== sanitizer build and tests (build-asan/)"
+bash tools/native-build.sh build-asan -DRIGSTREAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan --output-on-failure -j "$jobs"
+
+if [ -f tools/test-js.sh ]; then
+  echo "== JavaScript tests"
+  bash tools/test-js.sh
+fi
