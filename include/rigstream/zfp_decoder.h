@@ -65,6 +65,9 @@ Params rate_params(uint32_t maxbits);
 Params precision_params(uint32_t maxprec);
 Params accuracy_params(int32_t minexp);
 Params reversible_params();
+// What zfp_stream_set_accuracy / zfp_stream_set_rate (unaligned) compute from user values.
+int32_t minexp_for_tolerance(double tolerance);  // tolerance <= 0 gives -1074 (lossless planes)
+uint32_t maxbits_for_rate(double rate, uint32_t dims, ScalarType type);
 
 }  // namespace zfp
 }  // namespace rigstream
