@@ -1,0 +1,315 @@
+// The zfp decoder against libzfp itself: thousands of random fields, every mode, both scalar
+// types, 1-4 dimensions, awkward sizes and awkward values, compared bit for bit; then the
+// hostile-input contract (truncation, trailing bytes, corrupt headers).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <random>
+
+#include "rigstream/zfp_decoder.h"
+#include "support/zfp_oracle.h"
+
+using namespace rigstream;
+using oracle::ZfpConfig;
+
+namespace {
+
+enum class DataKind { smooth, noisy, constant, zeros, special, tiny, huge, mixed };
+
+template <class T>
+std::vector<T> make_values(std::mt19937_64& rng, size_t count, DataKind kind) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<T> v(count);
+  const double phase = unit(rng) * 3, freq = 0.05 + std::abs(unit(rng)) * 0.5;
+  for (size_t i = 0; i < count; ++i) {
+    double x = 0;
+    switch (kind) {
+      case DataKind::smooth: x = std::sin(phase + freq * double(i)) * 2.5 + 0.1 * double(i % 7); break;
+      case DataKind::noisy: x = unit(rng) * std::pow(10.0, unit(rng) * 3); break;
+      case DataKind::constant: x = 0.7071067811865476; break;
+      case DataKind::zeros: x = (i % 5 == 0) ? -0.0 : 0.0; break;
+      case DataKind::tiny: x = unit(rng) * double(std::numeric_limits<T>::denorm_min()) * 1000; break;
+      case DataKind::huge: x = unit(rng) * double(std::numeric_limits<T>::max()) * 0.5; break;
+      case DataKind::mixed: x = unit(rng) * std::ldexp(1.0, int(unit(rng) * 60)); break;
+      case DataKind::special: {
+        const double specials[] = {std::numeric_limits<double>::quiet_NaN(),
+                                   std::numeric_limits<double>::infinity(),
+                                   -std::numeric_limits<double>::infinity(),
+                                   double(std::numeric_limits<T>::denorm_min()),
+                                   double(std::numeric_limits<T>::min()),
+                                   -double(std::numeric_limits<T>::max()), -0.0, 1.0};
+        x = (i % 3 == 0) ? specials[rng() % 8] : unit(rng);
+        break;
+      }
+    }
+    v[i] = static_cast<T>(x);
+  }
+  return v;
+}
+
+ZfpConfig random_config(std::mt19937_64& rng, bool is_float) {
+  ZfpConfig c;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  switch (rng() % 5) {
+    case 0: c.kind = ZfpConfig::Kind::rate; c.rate = (rng() % 3 == 0) ? double(1 + rng() % 64) : 0.5 + unit(rng) * 40; break;
+    case 1: c.kind = ZfpConfig::Kind::precision; c.precision = 1 + uint32_t(rng() % 64); break;
+    case 2: c.kind = ZfpConfig::Kind::accuracy; c.tolerance = std::pow(10.0, -12 + unit(rng) * 14); break;
+    case 3: c.kind = ZfpConfig::Kind::reversible; break;
+    default:
+      c.kind = ZfpConfig::Kind::expert;
+      c.minbits = 1 + uint32_t(rng() % 600);
+      c.maxbits = c.minbits + uint32_t(rng() % 3000);
+      c.maxprec = 1 + uint32_t(rng() % 64);
+      c.minexp = (rng() % 8 == 0) ? -1075 : int32_t(rng() % 80) - (is_float ? 60 : 70);
+      break;
+  }
+  return c;
+}
+
+std::vector<size_t> random_shape(std::mt19937_64& rng) {
+  const size_t dims = 1 + rng() % 4;
+  const size_t limit[] = {0, 300, 40, 13, 7};
+  std::vector<size_t> shape(dims);
+  for (auto& n : shape) n = 1 + rng() % limit[dims];
+  return shape;
+}
+
+std::string shape_text(const std::vector<size_t>& s) {
+  std::string t;
+  for (size_t n : s) t += (t.empty() ? "" : "x") + std::to_string(n);
+  return t;
+}
+
+int inconsistent_cases = 0;  // streams libzfp itself cannot decode consistently
+
+template <class T>
+std::string hex_bits(T v) {
+  uint64_t u = 0;
+  std::memcpy(&u, &v, sizeof(T));
+  char text[24];
+  std::snprintf(text, sizeof text, "0x%llx", static_cast<unsigned long long>(u));
+  return text;
+}
+
+template <class T>
+bool same_bits(T a, T b) { return std::memcmp(&a, &b, sizeof(T)) == 0; }
+
+// Encodes with libzfp, decodes with both; returns "" when equal, else a description.
+template <class T>
+std::string differential_case(std::mt19937_64& rng) {
+  const auto shape = random_shape(rng);
+  size_t count = 1;
+  for (size_t n : shape) count *= n;
+  const auto kind = static_cast<DataKind>(rng() % 8);
+  const ZfpConfig config = random_config(rng, sizeof(T) == 4);
+  const auto values = make_values<T>(rng, count, kind);
+  const auto stream = oracle::compress(values, shape, config);
+  std::vector<size_t> oracle_shape;
+  size_t consumed = 0;
+  const auto expected = oracle::decompress<T>(stream, &oracle_shape, &consumed);
+  const std::string what = std::string(sizeof(T) == 4 ? "float " : "double ") + shape_text(shape) +
+                           " " + oracle::describe(config) + " kind " + std::to_string(int(kind));
+
+  auto header = zfp::read_header(stream.data(), stream.size(), uint64_t{1} << 40);
+  if (!header) return what + ": read_header failed: " + header.error().message;
+  const auto& h = header.value();
+  if (h.dims != shape.size() || (h.type == zfp::ScalarType::float32) != (sizeof(T) == 4))
+    return what + ": header shape or type differs";
+  for (size_t d = 0; d < shape.size(); ++d)
+    if (h.size[d] != oracle_shape[d]) return what + ": header size differs";
+
+  std::vector<double> ours(count);
+  Error e = zfp::decode_to_double(stream.data(), stream.size(), h, ours.data(), count);
+  if (consumed != stream.size()) {
+    // libzfp's own encoder and decoder disagree about where this stream ends (its reversible
+    // blocks with expert minbits > 1 are padded differently on each side): its decoder reads
+    // past the end, or stops before it. A bounds-checked decoder must report exactly that.
+    ++inconsistent_cases;
+    const ErrorCode want = consumed > stream.size() ? ErrorCode::zfp_truncated : ErrorCode::zfp_trailing_data;
+    if (h.params.minexp >= -1074 || h.params.minbits <= 1) return what + ": libzfp is inconsistent on an ordinary stream";
+    if (e.code != want) return what + ": libzfp consumed " + std::to_string(consumed) + " of " +
+                               std::to_string(stream.size()) + " bytes, we said: " + e.message;
+    return "";
+  }
+  if (e.code != ErrorCode::ok) return what + ": decode failed: " + e.message;
+  std::vector<float> ours_f(count);
+  e = zfp::decode_to_float(stream.data(), stream.size(), h, ours_f.data(), count);
+  if (e.code != ErrorCode::ok) return what + ": decode_to_float failed: " + e.message;
+  // float fields: decode_to_float must reproduce every bit (signalling NaNs included);
+  // float64 fields: decode_to_double every bit, and decode_to_float the C++ rounding of it.
+  for (size_t i = 0; i < count; ++i) {
+    const bool exact = sizeof(T) == 4 ? same_bits(ours_f[i], static_cast<float>(expected[i]))
+                                      : same_bits(ours[i], static_cast<double>(expected[i]));
+    if (!exact || !same_bits(ours_f[i], static_cast<float>(expected[i]))) {
+      const T mine = static_cast<T>(ours[i]);
+      return what + ": value " + std::to_string(i) + " is " + hex_bits(mine) + ", libzfp gives " +
+             hex_bits(expected[i]) + " (as float: " + hex_bits(ours_f[i]) + ")";
+    }
+  }
+  return "";
+}
+
+std::vector<uint8_t> sample_stream(ZfpConfig::Kind kind = ZfpConfig::Kind::accuracy) {
+  std::mt19937_64 rng(7);
+  ZfpConfig c;
+  c.kind = kind;
+  return oracle::compress(make_values<float>(rng, 3 * 61, DataKind::smooth), {3, 61}, c);
+}
+
+Error decode_all(const std::vector<uint8_t>& s) {
+  auto h = zfp::read_header(s.data(), s.size(), 1u << 20);
+  if (!h) return h.error();
+  std::vector<float> out(h.value().value_count());
+  return zfp::decode_to_float(s.data(), s.size(), h.value(), out.data(), out.size());
+}
+
+}  // namespace
+
+TEST_CASE("zfp decoder matches libzfp bit for bit on random float32 fields", "[zfp][differential]") {
+  std::mt19937_64 rng(20261213);
+  inconsistent_cases = 0;
+  for (int i = 0; i < 6000; ++i) {
+    const std::string failure = differential_case<float>(rng);
+    INFO("case " << i);
+    REQUIRE(failure == "");
+  }
+  WARN(inconsistent_cases << " of 6000 streams were ones libzfp decodes past or short of their end");
+  CHECK(inconsistent_cases < 600);
+}
+
+TEST_CASE("zfp decoder matches libzfp bit for bit on random float64 fields", "[zfp][differential]") {
+  std::mt19937_64 rng(4242);
+  inconsistent_cases = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const std::string failure = differential_case<double>(rng);
+    INFO("case " << i);
+    REQUIRE(failure == "");
+  }
+  WARN(inconsistent_cases << " of 4000 streams were ones libzfp decodes past or short of their end");
+  CHECK(inconsistent_cases < 400);
+}
+
+TEST_CASE("zfp decoder reads the mode of every short-form header like libzfp writes it", "[zfp][header]") {
+  struct Case { ZfpConfig config; zfp::Mode mode; };
+  std::vector<Case> cases;
+  ZfpConfig c;
+  c.kind = ZfpConfig::Kind::rate; c.rate = 16; cases.push_back({c, zfp::Mode::fixed_rate});
+  c.kind = ZfpConfig::Kind::precision; c.precision = 17; cases.push_back({c, zfp::Mode::fixed_precision});
+  c.kind = ZfpConfig::Kind::accuracy; c.tolerance = 1e-3; cases.push_back({c, zfp::Mode::fixed_accuracy});
+  c.kind = ZfpConfig::Kind::reversible; cases.push_back({c, zfp::Mode::reversible});
+  c.kind = ZfpConfig::Kind::expert; c.minbits = 5; c.maxbits = 300; c.maxprec = 30; c.minexp = -20;
+  cases.push_back({c, zfp::Mode::expert});
+  std::mt19937_64 rng(1);
+  const auto values = make_values<float>(rng, 40, DataKind::smooth);
+  for (const auto& k : cases) {
+    const auto s = oracle::compress(values, {40}, k.config);
+    auto h = zfp::read_header(s.data(), s.size(), 1000);
+    REQUIRE(h.ok());
+    CHECK(h.value().mode == k.mode);
+  }
+  auto h = zfp::read_header(oracle::compress(values, {40}, cases[2].config).data(), 16, 1000);
+  REQUIRE(h.ok());
+  CHECK(h.value().params.minexp == zfp::minexp_for_tolerance(1e-3));
+  CHECK(zfp::maxbits_for_rate(16, 2, zfp::ScalarType::float32) == 256);
+}
+
+TEST_CASE("every prefix of a valid zfp stream is rejected", "[zfp][hostile]") {
+  for (auto kind : {ZfpConfig::Kind::accuracy, ZfpConfig::Kind::rate, ZfpConfig::Kind::reversible}) {
+    const auto s = sample_stream(kind);
+    for (size_t n = 0; n < s.size(); ++n) {
+      std::vector<uint8_t> prefix(s.begin(), s.begin() + long(n));  // exact-size copy: ASan sees overreads
+      const Error e = decode_all(prefix);
+      INFO("prefix " << n << " of " << s.size());
+      REQUIRE(e.code != ErrorCode::ok);
+      if (n < 4) CHECK(e.code == ErrorCode::zfp_bad_magic);
+      else CHECK(e.code == ErrorCode::zfp_truncated);
+    }
+    CHECK(decode_all(s).code == ErrorCode::ok);
+  }
+}
+
+TEST_CASE("bytes after the final stream word are rejected", "[zfp][hostile]") {
+  const auto s = sample_stream();
+  for (size_t extra : {1, 7, 8, 64}) {
+    auto longer = s;
+    longer.resize(s.size() + extra, 0x5a);
+    CHECK(decode_all(longer).code == ErrorCode::zfp_trailing_data);
+  }
+  // zero padding up to the next 64-bit boundary is what a 64-bit-word libzfp build writes
+  auto padded = s;
+  padded.resize((s.size() + 7) / 8 * 8, 0);
+  CHECK(decode_all(padded).code == ErrorCode::ok);
+  padded.resize(padded.size() + 8, 0);
+  CHECK(decode_all(padded).code == ErrorCode::zfp_trailing_data);
+}
+
+TEST_CASE("corrupt zfp header fields are rejected with their own codes", "[zfp][hostile]") {
+  const auto s = sample_stream();
+  auto with = [&](auto mutate) { auto c = s; mutate(c); return c; };
+  auto header_code = [](const std::vector<uint8_t>& c, uint64_t max = 1u << 20) {
+    auto h = zfp::read_header(c.data(), c.size(), max);
+    return h ? ErrorCode::ok : h.error().code;
+  };
+  CHECK(header_code(with([](auto& c) { c[0] = 'Z'; })) == ErrorCode::zfp_bad_magic);
+  CHECK(header_code(with([](auto& c) { c[3] = 4; })) == ErrorCode::zfp_bad_header);  // codec version
+  // scalar type lives in bits 32-33: 0 = int32, 1 = int64
+  CHECK(header_code(with([](auto& c) { c[4] = uint8_t(c[4] & ~3u); })) == ErrorCode::zfp_bad_header);
+  CHECK(header_code(with([](auto& c) { c[4] = uint8_t((c[4] & ~3u) | 1u); })) == ErrorCode::zfp_bad_header);
+  CHECK(header_code(s, 3 * 61 - 1) == ErrorCode::limit_exceeded);
+  CHECK(header_code(s, 3 * 61) == ErrorCode::ok);
+  // short mode field (bits 84-95): 2048 + 100 asks for precision 101
+  auto bad_precision = with([](auto& c) {
+    uint64_t bits = 0;
+    std::memcpy(&bits, c.data() + 8, 4);
+    const uint64_t mode = 2048 + 100;
+    bits = (bits & ~(uint64_t{0xfff} << 20)) | (mode << 20);
+    std::memcpy(c.data() + 8, &bits, 4);
+  });
+  CHECK(header_code(bad_precision) == ErrorCode::zfp_bad_header);
+}
+
+TEST_CASE("random corruption of zfp streams never crashes and is reported or decoded", "[zfp][hostile]") {
+  std::mt19937_64 rng(99);
+  const auto base = sample_stream(ZfpConfig::Kind::precision);
+  int rejected = 0;
+  for (int i = 0; i < 3000; ++i) {
+    auto c = base;
+    const int flips = 1 + int(rng() % 4);
+    for (int f = 0; f < flips; ++f) c[rng() % c.size()] ^= uint8_t(1u << (rng() % 8));
+    if (rng() % 4 == 0) c.resize(rng() % c.size());
+    const Error e = decode_all(c);
+    if (e.code != ErrorCode::ok) ++rejected;
+  }
+  CHECK(rejected > 0);
+}
+
+TEST_CASE("header-less streams decode with parameters given out of band", "[zfp]") {
+  std::mt19937_64 rng(5);
+  const auto values = make_values<float>(rng, 50, DataKind::smooth);
+  ZfpConfig c;
+  c.kind = ZfpConfig::Kind::accuracy;
+  c.tolerance = 1e-4;
+  const auto with_header = oracle::compress(values, {50}, c);
+  const auto expected = oracle::decompress<float>(with_header);
+  // re-encode the same field without a header
+  zfp_field* field = zfp_field_1d(const_cast<float*>(values.data()), zfp_type_float, 50);
+  zfp_stream* zfp = zfp_stream_open(nullptr);
+  zfp_stream_set_accuracy(zfp, 1e-4);
+  std::vector<uint8_t> buf(zfp_stream_maximum_size(zfp, field));
+  bitstream* bs = stream_open(buf.data(), buf.size());
+  zfp_stream_set_bit_stream(zfp, bs);
+  buf.resize(zfp_compress(zfp, field));
+  zfp_field_free(field);
+  zfp_stream_close(zfp);
+  stream_close(bs);
+
+  const auto h = zfp::headerless(zfp::ScalarType::float32, 50,
+                                 zfp::accuracy_params(zfp::minexp_for_tolerance(1e-4)));
+  std::vector<float> out(50);
+  REQUIRE(zfp::decode_to_float(buf.data(), buf.size(), h, out.data(), 50).code == ErrorCode::ok);
+  CHECK(std::memcmp(out.data(), expected.data(), 50 * sizeof(float)) == 0);
+  CHECK(zfp::decode_to_float(buf.data(), buf.size(), h, out.data(), 49).code == ErrorCode::invalid_argument);
+}

@@ -1,0 +1,145 @@
+// Decoding one zfp block (codec 5): embedded bit-plane decoding of the coefficients, the
+// negabinary-to-two's-complement map, the coefficient order, and the inverse decorrelating
+// transforms (lossy and reversible). Written from zfp's published description of its algorithm.
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+#include "zfp/bit_reader.h"
+#include "zfp/permutations.h"
+
+namespace rigstream {
+namespace zfp {
+
+template <class Scalar>
+struct Traits;
+template <>
+struct Traits<float> {
+  using Int = int32_t;
+  using UInt = uint32_t;
+  static constexpr uint32_t ebits = 8;     // exponent bits of a block header
+  static constexpr int ebias = 127;
+  static constexpr uint32_t pbits = 5;     // reversible mode: bits of the precision field
+  static constexpr UInt negabinary_mask = 0xaaaaaaaau;
+};
+template <>
+struct Traits<double> {
+  using Int = int64_t;
+  using UInt = uint64_t;
+  static constexpr uint32_t ebits = 11;
+  static constexpr int ebias = 1023;
+  static constexpr uint32_t pbits = 6;
+  static constexpr UInt negabinary_mask = 0xaaaaaaaaaaaaaaaaull;
+};
+
+// Decodes up to `maxbits` bits of bit planes (most significant first, at most `maxprec` of them)
+// of `Size` unsigned coefficients. Returns the bits consumed. Plane k holds bit k of every
+// coefficient: first the bits of the n coefficients already known to be significant, verbatim,
+// then a unary run-length code for where the next significant coefficients are.
+template <class UInt, uint32_t Size>
+uint32_t decode_ints(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* data) {
+  constexpr uint32_t intprec = 8 * sizeof(UInt);
+  const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
+  uint32_t bits = maxbits;
+  std::memset(data, 0, Size * sizeof(UInt));
+  uint32_t n = 0;
+  for (uint32_t k = intprec; bits && k-- > kmin;) {
+    const UInt plane_bit = static_cast<UInt>(UInt{1} << k);
+    // the first n bits of plane k, one per known-significant coefficient
+    uint32_t m = n < bits ? n : bits;
+    bits -= m;
+    for (uint32_t i = 0; m;) {
+      const uint32_t take = m < 64 ? m : 64;
+      uint64_t x = in.read_bits(take);
+      m -= take;
+      for (; x; x &= x - 1) data[i + static_cast<uint32_t>(__builtin_ctzll(x))] += plane_bit;
+      i += take;
+    }
+    // unary run-length code of the rest of the plane: a group bit says "another one follows",
+    // then zeros count coefficients skipped before that one
+    while (n < Size && bits) {
+      --bits;
+      if (!in.read_bit()) break;
+      while (n < Size - 1 && bits) {
+        --bits;
+        if (in.read_bit()) break;
+        ++n;
+      }
+      data[n] += plane_bit;
+      ++n;
+    }
+  }
+  return maxbits - bits;
+}
+
+// Negabinary to two's complement.
+template <class Scalar>
+typename Traits<Scalar>::Int from_negabinary(typename Traits<Scalar>::UInt x) {
+  using T = Traits<Scalar>;
+  return static_cast<typename T::Int>((x ^ T::negabinary_mask) - T::negabinary_mask);
+}
+
+// Inverse of zfp's non-orthogonal decorrelating transform on 4 values spaced `s` apart.
+// Unsigned arithmetic gives the wrap-around of libzfp without undefined behaviour; right shifts
+// are arithmetic, as on every platform libzfp and Emscripten target.
+template <class Int>
+inline void inv_lift(Int* p, uint32_t s) {
+  using U = typename std::make_unsigned<Int>::type;
+  U x = static_cast<U>(p[0]), y = static_cast<U>(p[s]), z = static_cast<U>(p[2 * s]),
+    w = static_cast<U>(p[3 * s]);
+  auto sar1 = [](U v) { return static_cast<U>(static_cast<Int>(v) >> 1); };
+  y += sar1(w);
+  w -= sar1(y);
+  y += w;
+  w <<= 1;
+  w -= y;
+  z += x;
+  x <<= 1;
+  x -= z;
+  y += z;
+  z <<= 1;
+  z -= y;
+  w += x;
+  x <<= 1;
+  x -= w;
+  p[0] = static_cast<Int>(x);
+  p[s] = static_cast<Int>(y);
+  p[2 * s] = static_cast<Int>(z);
+  p[3 * s] = static_cast<Int>(w);
+}
+
+// Inverse of the reversible (Lorenzo / Pascal-matrix) transform: running sums.
+template <class Int>
+inline void rev_inv_lift(Int* p, uint32_t s) {
+  using U = typename std::make_unsigned<Int>::type;
+  U x = static_cast<U>(p[0]), y = static_cast<U>(p[s]), z = static_cast<U>(p[2 * s]),
+    w = static_cast<U>(p[3 * s]);
+  w += z;
+  z += y;
+  w += z;
+  y += x;
+  z += y;
+  w += z;
+  p[0] = static_cast<Int>(x);
+  p[s] = static_cast<Int>(y);
+  p[2 * s] = static_cast<Int>(z);
+  p[3 * s] = static_cast<Int>(w);
+}
+
+// Applies a lift along every axis, last axis first (the forward transform runs x first).
+template <int Dims, class Int, void (*Lift)(Int*, uint32_t)>
+inline void inverse_transform(Int* p) {
+  if (Dims == 4)
+    for (uint32_t i = 0; i < 64; ++i) Lift(p + i, 64);
+  if (Dims >= 3)
+    for (uint32_t w = 0; w < (Dims == 4 ? 4u : 1u); ++w)
+      for (uint32_t i = 0; i < 16; ++i) Lift(p + 64 * w + i, 16);
+  if (Dims >= 2)
+    for (uint32_t i = 0; i < (1u << (2 * Dims)) / 16; ++i)
+      for (uint32_t x = 0; x < 4; ++x) Lift(p + 16 * i + x, 4);
+  for (uint32_t i = 0; i < (1u << (2 * Dims)) / 4; ++i) Lift(p + 4 * i, 1);
+}
+
+}  // namespace zfp
+}  // namespace rigstream

@@ -1,0 +1,223 @@
+// Decoding the blocks of a zfp stream into a contiguous array (x fastest), block by block in
+// zfp's raster order, with partial blocks at the edges.
+#include <cmath>
+#include <string>
+
+#include "rigstream/zfp_decoder.h"
+#include "zfp/bit_reader.h"
+#include "zfp/block_codec.h"
+
+namespace rigstream {
+namespace zfp {
+namespace {
+
+// Bits a block may still use after `used` bits: libzfp computes this in unsigned arithmetic, so a
+// budget smaller than the block header wraps to "unlimited"; keeping that keeps bit-exactness.
+inline uint32_t remaining(uint32_t budget, uint32_t used) { return budget - used; }
+
+template <class Scalar>
+Scalar dequantize_unit(int emax) {
+  // 2^(emax - (bits of the integer type - 2)): the weight of a coefficient's lowest bit
+  constexpr int shift = static_cast<int>(8 * sizeof(Scalar)) - 2;
+  return std::ldexp(Scalar(1), emax - shift);
+}
+
+template <class Scalar, int Dims>
+class BlockDecoder {
+  using T = Traits<Scalar>;
+  using Int = typename T::Int;
+  using UInt = typename T::UInt;
+  static constexpr uint32_t kSize = 1u << (2 * Dims);
+
+ public:
+  explicit BlockDecoder(const Params& p) : p_(p), reversible_(p.minexp < -1074) {}
+
+  // Decodes one block into `out` (kSize values in block order).
+  void decode(BitReader& in, Scalar* out) {
+    if (reversible_) {
+      decode_reversible(in, out);
+    } else {
+      decode_lossy(in, out);
+    }
+  }
+
+ private:
+  void decode_lossy(BitReader& in, Scalar* out) {
+    uint32_t bits = 1;
+    if (!in.read_bit()) {
+      for (uint32_t i = 0; i < kSize; ++i) out[i] = 0;
+      if (p_.minbits > bits) in.skip(p_.minbits - bits);
+      return;
+    }
+    bits += T::ebits;
+    const int emax = static_cast<int>(in.read_bits(T::ebits)) - T::ebias;
+    const uint32_t maxprec = precision(emax);
+    Int iblock[kSize];
+    decode_int_block(in, static_cast<int32_t>(remaining(p_.minbits, bits)),
+                     remaining(p_.maxbits, bits), maxprec, iblock, false);
+    cast(iblock, out, emax);
+  }
+
+  // Reversible blocks start with two flag bits: 0 = all zeros; 10 = block-floating-point with
+  // an exponent; 11 = the float bit patterns themselves, as integers.
+  // libzfp 1.0's decoder pads an all-zero block to minbits although its encoder does not (only
+  // expert streams with minbits > 1 notice); we follow the decoder, bit for bit.
+  void decode_reversible(BitReader& in, Scalar* out) {
+    uint32_t bits = 1;
+    if (!in.read_bit()) {
+      for (uint32_t i = 0; i < kSize; ++i) out[i] = 0;
+      if (p_.minbits > bits) in.skip(p_.minbits - bits);
+      return;
+    }
+    Int iblock[kSize];
+    ++bits;
+    if (!in.read_bit()) {
+      bits += T::ebits;
+      const int emax = static_cast<int>(in.read_bits(T::ebits)) - T::ebias;
+      rev_decode_int_block(in, bits, iblock);
+      cast(iblock, out, emax);
+    } else {
+      rev_decode_int_block(in, bits, iblock);
+      // two's complement back to the sign-magnitude bit pattern of the float
+      for (uint32_t i = 0; i < kSize; ++i) {
+        UInt u = static_cast<UInt>(iblock[i]);
+        if (iblock[i] < 0) u ^= static_cast<UInt>(~UInt{0} >> 1);
+        std::memcpy(&out[i], &u, sizeof(Scalar));
+      }
+    }
+  }
+
+  void rev_decode_int_block(BitReader& in, uint32_t bits, Int* iblock) {
+    const int32_t minbits = static_cast<int32_t>(remaining(p_.minbits, bits));
+    const uint32_t maxbits = remaining(p_.maxbits, bits);
+    const uint32_t prec = static_cast<uint32_t>(in.read_bits(T::pbits)) + 1;
+    decode_int_block(in, minbits - static_cast<int32_t>(T::pbits), maxbits - T::pbits, prec,
+                     iblock, true);
+  }
+
+  uint32_t precision(int emax) const {
+    const int64_t planes = int64_t{emax} - p_.minexp + 2 * (Dims + 1);
+    if (planes <= 0) return 0;
+    return planes < p_.maxprec ? static_cast<uint32_t>(planes) : p_.maxprec;
+  }
+
+  void decode_int_block(BitReader& in, int32_t minbits, uint32_t maxbits, uint32_t maxprec,
+                        Int* iblock, bool reversible) {
+    UInt ublock[kSize];
+    const int32_t bits = static_cast<int32_t>(decode_ints<UInt, kSize>(in, maxbits, maxprec, ublock));
+    if (bits < minbits) in.skip(static_cast<uint64_t>(minbits - bits));
+    const auto& order = Order<Dims>::value;
+    for (uint32_t i = 0; i < kSize; ++i) iblock[order[i]] = from_negabinary<Scalar>(ublock[i]);
+    if (reversible) {
+      inverse_transform<Dims, Int, rev_inv_lift<Int>>(iblock);
+    } else {
+      inverse_transform<Dims, Int, inv_lift<Int>>(iblock);
+    }
+  }
+
+  static void cast(const Int* iblock, Scalar* out, int emax) {
+    const Scalar scale = dequantize_unit<Scalar>(emax);
+    for (uint32_t i = 0; i < kSize; ++i) out[i] = scale * static_cast<Scalar>(iblock[i]);
+  }
+
+  Params p_;
+  bool reversible_;
+};
+
+// Copies the valid part of a decoded block into the output array.
+template <class Scalar, class Out, int Dims>
+void scatter(const Scalar* block, Out* out, const uint64_t* size, const uint64_t* origin) {
+  uint64_t extent[4] = {1, 1, 1, 1};
+  uint64_t stride[4] = {1, 1, 1, 1};
+  for (int d = 0; d < Dims; ++d) {
+    extent[d] = size[d] - origin[d] < 4 ? size[d] - origin[d] : 4;
+    if (d > 0) stride[d] = stride[d - 1] * size[d - 1];
+  }
+  uint64_t base = 0;
+  for (int d = 0; d < Dims; ++d) base += origin[d] * stride[d];
+  for (uint64_t w = 0; w < extent[3]; ++w)
+    for (uint64_t z = 0; z < extent[2]; ++z)
+      for (uint64_t y = 0; y < extent[1]; ++y) {
+        const Scalar* src = block + 64 * w + 16 * z + 4 * y;
+        Out* dst = out + base + w * stride[3] + z * stride[2] + y * stride[1];
+        for (uint64_t x = 0; x < extent[0]; ++x) dst[x] = static_cast<Out>(src[x]);
+      }
+}
+
+Error stream_error(ErrorCode code, const std::string& message) { return make_error(code, "", message); }
+
+template <class Scalar, class Out, int Dims>
+Error decode_blocks(BitReader& in, const Header& h, Out* out) {
+  BlockDecoder<Scalar, Dims> decoder(h.params);
+  Scalar block[1u << (2 * Dims)];
+  uint64_t size[4] = {1, 1, 1, 1};
+  for (int d = 0; d < Dims; ++d) size[d] = h.size[d];
+  uint64_t origin[4] = {0, 0, 0, 0};
+  for (origin[3] = 0; origin[3] < size[3]; origin[3] += 4)
+    for (origin[2] = 0; origin[2] < size[2]; origin[2] += 4)
+      for (origin[1] = 0; origin[1] < size[1]; origin[1] += 4)
+        for (origin[0] = 0; origin[0] < size[0]; origin[0] += 4) {
+          decoder.decode(in, block);
+          if (in.past_end()) {
+            return stream_error(ErrorCode::zfp_truncated,
+                                "zfp stream is truncated: " + std::to_string(in.size_bits() / 8) +
+                                    " bytes end inside block data");
+          }
+          scatter<Scalar, Out, Dims>(block, out, size, origin);
+        }
+  return Error{};
+}
+
+template <class Out>
+Error decode_any(const uint8_t* data, size_t size, const Header& h, Out* out, uint64_t out_count) {
+  if ((!data && size) || (!out && out_count)) {
+    return stream_error(ErrorCode::invalid_argument, "null buffer");
+  }
+  if (out_count != h.value_count()) {
+    return stream_error(ErrorCode::invalid_argument,
+                        "output holds " + std::to_string(out_count) + " values, the zfp field " +
+                            std::to_string(h.value_count()));
+  }
+  if (h.dims < 1 || h.dims > 4) return stream_error(ErrorCode::zfp_bad_header, "zfp field has bad dimensions");
+  BitReader in(data, size);
+  in.seek(h.header_bits);
+  Error e;
+  const bool f32 = h.type == ScalarType::float32;
+  switch (h.dims) {
+    case 1: e = f32 ? decode_blocks<float, Out, 1>(in, h, out) : decode_blocks<double, Out, 1>(in, h, out); break;
+    case 2: e = f32 ? decode_blocks<float, Out, 2>(in, h, out) : decode_blocks<double, Out, 2>(in, h, out); break;
+    case 3: e = f32 ? decode_blocks<float, Out, 3>(in, h, out) : decode_blocks<double, Out, 3>(in, h, out); break;
+    default: e = f32 ? decode_blocks<float, Out, 4>(in, h, out) : decode_blocks<double, Out, 4>(in, h, out); break;
+  }
+  if (e.code != ErrorCode::ok) return e;
+  // libzfp flushes a stream to a whole stream word: a byte in Debian's build, 64 bits in zfp's
+  // default build. Accept the zero padding of a 64-bit final word; anything else after the last
+  // byte holding stream bits is not zfp's.
+  const uint64_t used_bytes = (in.position() + 7) / 8;
+  const uint64_t word_end = (in.position() + 63) / 64 * 8;
+  if (used_bytes < size) {
+    bool padding = size <= word_end;
+    for (uint64_t i = used_bytes; padding && i < size; ++i) padding = data[i] == 0;
+    if (!padding) {
+      return stream_error(ErrorCode::zfp_trailing_data,
+                          std::to_string(size - used_bytes) + " bytes follow the end of the zfp stream (" +
+                              std::to_string(used_bytes) + " bytes)");
+    }
+  }
+  return Error{};
+}
+
+}  // namespace
+
+Error decode_to_float(const uint8_t* data, size_t size, const Header& header, float* out,
+                      uint64_t out_count) {
+  return decode_any(data, size, header, out, out_count);
+}
+
+Error decode_to_double(const uint8_t* data, size_t size, const Header& header, double* out,
+                       uint64_t out_count) {
+  return decode_any(data, size, header, out, out_count);
+}
+
+}  // namespace zfp
+}  // namespace rigstream
