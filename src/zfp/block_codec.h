@@ -33,6 +33,36 @@ struct Traits<double> {
   static constexpr UInt negabinary_mask = 0xaaaaaaaaaaaaaaaaull;
 };
 
+// Reads the zeros of a run-length code up to and including its terminating one, a buffered
+// word at a time: each zero moves to the next coefficient, and the run also ends without a one
+// when the last coefficient or the bit budget is reached (the one is then implied, as in zfp).
+// Returns the coefficient the run stops at; `bits` is the budget left.
+template <uint32_t Size>
+inline uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bits) {
+  for (;;) {
+    const uint32_t limit = (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
+    if (limit == 0) return n;
+    if (in.available() == 0) in.refill();
+    const uint64_t buffer = in.peek_buffer();
+    const uint32_t available = in.available();
+    uint32_t zeros = buffer ? static_cast<uint32_t>(__builtin_ctzll(buffer)) : 64;
+    if (zeros > available) zeros = available;
+    if (zeros >= limit) {  // out of room before any one: the zeros read so far are all there is
+      in.consume(limit);
+      bits -= limit;
+      return n + limit;
+    }
+    if (zeros < available) {  // a one ends the run
+      in.consume(zeros + 1);
+      bits -= zeros + 1;
+      return n + zeros;
+    }
+    in.consume(zeros);  // the whole buffer was zeros: continue with the next word
+    bits -= zeros;
+    n += zeros;
+  }
+}
+
 // Decodes up to `maxbits` bits of bit planes (most significant first, at most `maxprec` of them)
 // of `Size` unsigned coefficients. Returns the bits consumed. Plane k holds bit k of every
 // coefficient: first the bits of the n coefficients already known to be significant, verbatim,
@@ -61,11 +91,7 @@ uint32_t decode_ints(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* da
     while (n < Size && bits) {
       --bits;
       if (!in.read_bit()) break;
-      while (n < Size - 1 && bits) {
-        --bits;
-        if (in.read_bit()) break;
-        ++n;
-      }
+      n = skip_zero_run<Size>(in, n, bits);
       data[n] += plane_bit;
       ++n;
     }
