@@ -1,0 +1,143 @@
+// Benchmark (not a test): decode throughput of the WASM decoder in Node (SIMD and scalar) against
+// the native decoder (`rigstream decode FILE --repeat N`) on the same segments, and against a
+// pure-JS baseline of the part that is not zfp (JSON.parse + base64 decoding), plus module sizes.
+//
+// Usage: node bench/wasm-decode.mjs [--cli build/rigstream] [--quick]
+// Segments: realistic motion (smooth root paths, normalised joint quaternions from slowly varying
+// angles) of 22 humanoids + a ball, encoded by the native encoder (libzfp) in several settings.
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync, statSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, resolve, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { gzipSync } from 'node:zlib';
+import { performance } from 'node:perf_hooks';
+import { createDecoder } from 'rigstream';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
+const args = process.argv.slice(2);
+const cli = resolve(args.includes('--cli') ? args[args.indexOf('--cli') + 1] : join(root, 'build/rigstream'));
+const quick = args.includes('--quick');
+const ROUND_SECONDS = quick ? 0.15 : 0.4;
+const ROUNDS = quick ? 3 : 5;
+
+function quaternion(ax, ay, az) {  // from XYZ angles: a smooth, normalised rotation
+  const [cx, sx, cy, sy, cz, sz] = [Math.cos(ax / 2), Math.sin(ax / 2), Math.cos(ay / 2), Math.sin(ay / 2), Math.cos(az / 2), Math.sin(az / 2)];
+  return [sx * cy * cz - cx * sy * sz, cx * sy * cz + sx * cy * sz, cx * cy * sz - sx * sy * cz, cx * cy * cz + sx * sy * sz];
+}
+
+function rawMatch(frames) {
+  const rigs = [];
+  for (let r = 0; r < 23; r++) {
+    const ball = r === 22;
+    const numRot = ball ? 1 : 20;
+    const loc = [], boneRot = [], boneOff = [];
+    for (let f = 0; f < frames; f++) {
+      const t = f / 30;
+      loc.push(20 * Math.sin(0.1 * t + r), ball ? Math.abs(3 * Math.sin(2 * t)) : 0.95 + 0.02 * Math.sin(9 * t), 10 * Math.cos(0.13 * t + r));
+      for (let j = 0; j < numRot; j++) {
+        boneRot.push(...quaternion(0.6 * Math.sin(6 * t + j), 0.2 * Math.sin(1.3 * t + r + j), 0.3 * Math.cos(6 * t + 0.5 * j)));
+      }
+      if (!ball) for (let k = 0; k < 4; k++) boneOff.push(k < 2 ? (k ? 0.1 : -0.1) : (k === 2 ? -0.18 : 0.18), -0.05, 0.01 * Math.sin(t));
+    }
+    rigs.push({ id: `p${r}`, type: ball ? 'ball' : 'humanoid', name: `player ${r}`, startFrame: 0,
+      endFrame: frames - 1, numRot, numOff: ball ? 0 : 4, numLen: ball ? 0 : 20, loc, boneRot, boneOff,
+      boneLen: ball ? [] : Array.from({ length: 20 }, (_, j) => 0.1 + 0.02 * j) });
+  }
+  return { version: '0.3.0', startFrame: 0, endFrame: frames - 1, fps: 30, rigs };
+}
+
+// Best throughput (runs per second) of `fn` over ROUNDS rounds of about ROUND_SECONDS each.
+function measure(fn) {
+  const start = performance.now();
+  let calibration = 0;
+  while (performance.now() - start < 50) { fn(); calibration++; }
+  const perRound = Math.max(1, Math.round((calibration / 0.05) * ROUND_SECONDS));
+  let best = 0;
+  for (let round = 0; round < ROUNDS; round++) {
+    const t0 = performance.now();
+    for (let i = 0; i < perRound; i++) fn();
+    best = Math.max(best, perRound / ((performance.now() - t0) / 1000));
+  }
+  return best;
+}
+
+function nativeRate(file, bytes) {
+  let best = 0;
+  for (let round = 0; round < ROUNDS; round++) {
+    const repeat = Math.max(10, Math.round((ROUND_SECONDS * 40e6) / bytes));
+    const out = execFileSync(cli, ['decode', file, '--repeat', String(repeat)], { encoding: 'utf8' });
+    const match = out.match(/([\d.e+]+) segments\/s/);
+    if (!match) throw new Error(`unexpected output of rigstream decode: ${out}`);
+    best = Math.max(best, Number(match[1]));
+  }
+  return best;
+}
+
+const B64 = new Uint8Array(256).fill(255);
+'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/'.split('').forEach((c, i) => { B64[c.charCodeAt(0)] = i; });
+function base64Js(text) {  // a plain table decoder, the kind a pure-JS decoder would use
+  const padding = text.endsWith('==') ? 2 : text.endsWith('=') ? 1 : 0;
+  const out = new Uint8Array((text.length / 4) * 3 - padding);
+  let o = 0;
+  for (let i = 0; i < text.length; i += 4) {
+    const n = (B64[text.charCodeAt(i)] << 18) | (B64[text.charCodeAt(i + 1)] << 12) |
+      ((B64[text.charCodeAt(i + 2)] & 63) << 6) | (B64[text.charCodeAt(i + 3)] & 63);
+    out[o++] = n >> 16;
+    if (o < out.length) out[o++] = (n >> 8) & 255;
+    if (o < out.length) out[o++] = n & 255;
+  }
+  return out;
+}
+function jsBaseline(text, decodeBase64) {
+  const doc = JSON.parse(text);
+  let bytes = 0;
+  for (const rig of doc.rigs) {
+    for (const key of ['loc', 'boneRot', 'boneOff', 'boneLen']) if (rig[key]) bytes += decodeBase64(rig[key]).length;
+  }
+  return bytes;
+}
+
+const dir = mkdtempSync(join(tmpdir(), 'rigstream-bench-'));
+try {
+  const settings = [
+    ['accuracy 1e-4', []], ['accuracy 1e-3', ['--tolerance', '1e-3']], ['rate 16', ['--mode', 'rate', '--rate', '16']],
+  ];
+  const sizes = quick ? [30] : [30, 300];
+  const decoders = { simd: await createDecoder({ simd: true }), scalar: await createDecoder({ simd: false }) };
+  const rows = [];
+  for (const frames of sizes) {
+    const rawPath = join(dir, `raw-${frames}.json`);
+    writeFileSync(rawPath, JSON.stringify(rawMatch(frames)));
+    for (const [label, options] of settings) {
+      const file = join(dir, `seg-${frames}-${label.replace(/\W+/g, '_')}.json`);
+      execFileSync(cli, ['encode', rawPath, '-o', file, ...options]);
+      const bytes = new Uint8Array(readFileSync(file));
+      const text = new TextDecoder().decode(bytes);
+      const check = decoders.simd.decode(bytes);
+      const values = check.rigs.reduce((sum, rig) => sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
+      check.free();
+      const native = nativeRate(file, bytes.length);
+      const simd = measure(() => decoders.simd.decode(bytes).free());
+      const scalar = measure(() => decoders.scalar.decode(bytes).free());
+      const jsNative64 = measure(() => jsBaseline(text, (s) => Buffer.from(s, 'base64')));
+      const jsPure = measure(() => jsBaseline(text, base64Js));
+      rows.push({ segment: `23 rigs x ${frames} frames, ${label}`, kb: (bytes.length / 1024).toFixed(0), values, native, simd, scalar, jsNative64, jsPure, bytes: bytes.length });
+    }
+  }
+  const mb = (rate, bytes) => ((rate * bytes) / 1e6).toFixed(1);
+  console.log('| segment | JSON KiB | native MB/s | WASM SIMD MB/s | WASM scalar MB/s | SIMD / native | scalar / native | JSON.parse + Buffer base64 MB/s | JSON.parse + JS base64 MB/s |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
+  for (const r of rows) {
+    console.log(`| ${r.segment} | ${r.kb} | ${mb(r.native, r.bytes)} | ${mb(r.simd, r.bytes)} | ${mb(r.scalar, r.bytes)} | ${(r.simd / r.native).toFixed(2)} | ${(r.scalar / r.native).toFixed(2)} | ${mb(r.jsNative64, r.bytes)} | ${mb(r.jsPure, r.bytes)} |`);
+  }
+  console.log('\n| file | raw bytes | gzip -9 bytes |');
+  console.log('|---|---:|---:|');
+  for (const name of ['rigstream-simd.wasm', 'rigstream-scalar.wasm', 'rigstream-simd.mjs', 'index.js', 'runtime.js', 'sample.js', 'worker.js']) {
+    const path = join(root, 'dist', name);
+    console.log(`| dist/${name} | ${statSync(path).size} | ${gzipSync(readFileSync(path), { level: 9 }).length} |`);
+  }
+  for (const decoder of Object.values(decoders)) decoder.destroy();
+} finally {
+  rmSync(dir, { recursive: true, force: true });
+}

@@ -1,0 +1,85 @@
+# cmake/RigstreamWasm.cmake — the WebAssembly module of the npm package (Emscripten only).
+#
+# Included by CMakeLists.txt when EMSCRIPTEN, after rigstream_core and rigstream_simdjson exist.
+# Every Emscripten flag of the build is here. The module exports the C ABI of
+# include/rigstream/rigstream.h and nothing else (no embind, no filesystem, no eval).
+#
+# Two variants come from two build trees (tools/build-wasm.sh makes both):
+#   -DRIGSTREAM_WASM_SIMD=ON   -> rigstream-simd.mjs + rigstream-simd.wasm   (-msimd128)
+#   -DRIGSTREAM_WASM_SIMD=OFF  -> rigstream-scalar.mjs + rigstream-scalar.wasm
+# The package picks one at load time with WebAssembly.validate on a SIMD probe.
+
+option(RIGSTREAM_WASM_SIMD "Build the WebAssembly module with WASM SIMD (-msimd128)" ON)
+
+if(RIGSTREAM_WASM_SIMD)
+  set(RIGSTREAM_WASM_VARIANT simd)
+  set(RIGSTREAM_WASM_ISA_FLAGS -msimd128)
+else()
+  set(RIGSTREAM_WASM_VARIANT scalar)
+  set(RIGSTREAM_WASM_ISA_FLAGS)
+endif()
+
+# Code generation of everything linked into the module: no exceptions or RTTI (smaller, and the
+# core never throws), the SIMD ISA when asked.
+set(RIGSTREAM_WASM_COMPILE_FLAGS -fno-exceptions -fno-rtti ${RIGSTREAM_WASM_ISA_FLAGS})
+foreach(lib rigstream_core rigstream_simdjson)
+  target_compile_options(${lib} PRIVATE ${RIGSTREAM_WASM_COMPILE_FLAGS})
+endforeach()
+# simdjson warns that wasm32 is not 64-bit; its portable fallback kernel is what we want.
+target_compile_options(rigstream_simdjson PRIVATE -O3 -Wno-\#pragma-messages)
+
+# The exported C ABI, one entry per declaration of include/rigstream/rigstream.h. tests/node
+# checks that the module exports exactly these.
+set(RIGSTREAM_WASM_EXPORTS
+  rs_abi_version rs_error_code_name rs_alloc rs_free rs_heap_used
+  rs_decoder_create rs_decoder_destroy rs_decoder_set_limit rs_decoder_get_limit
+  rs_decoder_set_strict_version rs_decode rs_last_error_code rs_last_error_path
+  rs_last_error_message
+  rs_segment_free rs_segment_version rs_segment_start_frame rs_segment_end_frame rs_segment_fps
+  rs_segment_rig_count rs_segment_arena rs_segment_arena_count
+  rs_rig_string rs_rig_start_frame rs_rig_end_frame rs_rig_num rs_rig_field_offset
+  rs_rig_field_count rs_rig_field rs_rig_pose)
+set(RIGSTREAM_WASM_EXPORT_LIST "")
+foreach(name ${RIGSTREAM_WASM_EXPORTS})
+  list(APPEND RIGSTREAM_WASM_EXPORT_LIST "'_${name}'")
+endforeach()
+list(JOIN RIGSTREAM_WASM_EXPORT_LIST "," RIGSTREAM_WASM_EXPORT_LIST)
+
+# An executable needs a source of its own; the C ABI itself lives in rigstream_core.
+set(RIGSTREAM_WASM_STUB "${CMAKE_CURRENT_BINARY_DIR}/rigstream_wasm_module.c")
+file(WRITE "${RIGSTREAM_WASM_STUB}" "/* generated: the module's code is in rigstream_core */\n")
+
+add_executable(rigstream_wasm "${RIGSTREAM_WASM_STUB}")
+set_target_properties(rigstream_wasm PROPERTIES
+  OUTPUT_NAME "rigstream-${RIGSTREAM_WASM_VARIANT}"
+  SUFFIX ".mjs")
+# Whole archive: the exports are the only references into the core, and the linker must not drop them.
+target_link_libraries(rigstream_wasm PRIVATE
+  "-Wl,--whole-archive" rigstream_core "-Wl,--no-whole-archive" rigstream_simdjson)
+target_link_options(rigstream_wasm PRIVATE
+  ${RIGSTREAM_WASM_ISA_FLAGS}
+  -O3
+  -fno-exceptions
+  --no-entry
+  "SHELL:-s MODULARIZE=1"
+  "SHELL:-s EXPORT_ES6=1"
+  "SHELL:-s EXPORT_NAME=createRigstreamModule"
+  "SHELL:-s ENVIRONMENT=web,worker"
+  "SHELL:-s FILESYSTEM=0"
+  "SHELL:-s DYNAMIC_EXECUTION=0"
+  "SHELL:-s ALLOW_MEMORY_GROWTH=1"
+  "SHELL:-s INITIAL_MEMORY=16777216"
+  "SHELL:-s MAXIMUM_MEMORY=2147483648"
+  "SHELL:-s TOTAL_STACK=1048576"
+  "SHELL:-s MALLOC=dlmalloc"
+  "SHELL:-s ABORTING_MALLOC=0"
+  "SHELL:-s DISABLE_EXCEPTION_CATCHING=1"
+  "SHELL:-s SUPPORT_LONGJMP=0"
+  "SHELL:-s ASSERTIONS=0"
+  # Readable wasm import/export names ("env"."emscripten_resize_heap", "rs_decode"): wasm/index.js
+  # supplies its own versions of the runtime imports that touch the heap (see "View lifetime" in
+  # docs/npm.md). Emscripten 3.1.6 has no flag for this; linking its (otherwise unused) exports
+  # library is the documented condition that turns import/export minification off.
+  -lexports.js
+  "SHELL:-s EXPORTED_RUNTIME_METHODS=[]"
+  "SHELL:-s EXPORTED_FUNCTIONS=[${RIGSTREAM_WASM_EXPORT_LIST}]")

@@ -1,0 +1,203 @@
+/* rigstream/rigstream.h — the C ABI of the rigstream decoder.
+ *
+ * A small, stable C interface over rigstream::decode_segment (include/rigstream/segment.h). It is
+ * what the WebAssembly module exports (the npm package calls nothing else) and what C programs or
+ * other language bindings link against natively.
+ *
+ * Conventions
+ * - Status codes are int32_t values of rigstream::ErrorCode (include/rigstream/error.h): 0 is
+ *   success; rs_error_code_name() gives the stable upper-snake name ("ZFP_TRUNCATED").
+ * - Objects are opaque handles: an rs_decoder holds options and the last error; an rs_segment
+ *   holds one decoded segment. Every handle is freed by its own function; freeing NULL is a no-op.
+ * - Strings are returned as a pointer plus a length (they are not NUL-terminated unless stated)
+ *   and stay valid as long as the object that owns them is unchanged.
+ * - Numbers that may exceed 32 bits (frame numbers, limits) cross the ABI as double: every integer
+ *   up to 2^53 is exact, and WebAssembly hosts need no 64-bit integer support.
+ * - Decoded floats of all rigs live in one arena per segment (rs_segment_arena); each rig field is
+ *   an (offset, count) range of floats in it, so a host can view the data without copying.
+ * - Safe for untrusted input: rs_decode() accepts arbitrary bytes; every count is checked against
+ *   the decoder's limits before allocation. Accessors check their handle and indices and return
+ *   0 / NULL / an empty string for out-of-range requests instead of reading outside an object.
+ *   Handles themselves must be ones this library returned and not yet freed.
+ * - Thread safety: distinct decoders may be used from distinct threads at the same time; one
+ *   decoder, and the segments it returned, must not be used concurrently without locking
+ *   (segments are read-only, so concurrent reads of one segment are fine).
+ */
+#ifndef RIGSTREAM_RIGSTREAM_H
+#define RIGSTREAM_RIGSTREAM_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Version of this ABI; bumped on any incompatible change of a declaration below. */
+#define RS_ABI_VERSION 1
+
+typedef struct rs_decoder rs_decoder;
+typedef struct rs_segment rs_segment;
+
+/* Status codes (the values of rigstream::ErrorCode; see error.h for what each means). */
+enum {
+  RS_OK = 0,
+  RS_INPUT_TOO_LARGE = 1,
+  RS_JSON_SYNTAX = 2,
+  RS_MISSING_KEY = 3,
+  RS_WRONG_TYPE = 4,
+  RS_BAD_VALUE = 5,
+  RS_UNSUPPORTED_VERSION = 6,
+  RS_BAD_FRAME_RANGE = 7,
+  RS_COUNT_MISMATCH = 8,
+  RS_LIMIT_EXCEEDED = 9,
+  RS_BASE64_INVALID = 10,
+  RS_ZFP_BAD_MAGIC = 11,
+  RS_ZFP_BAD_HEADER = 12,
+  RS_ZFP_TRUNCATED = 13,
+  RS_ZFP_TRAILING_DATA = 14,
+  RS_OUT_OF_MEMORY = 15,
+  RS_INVALID_ARGUMENT = 16
+};
+
+/* The float fields of a rig, in arena order. */
+enum { RS_FIELD_LOC = 0, RS_FIELD_BONE_ROT = 1, RS_FIELD_BONE_OFF = 2, RS_FIELD_BONE_LEN = 3 };
+
+/* A rig's strings. */
+enum { RS_STRING_ID = 0, RS_STRING_TYPE = 1, RS_STRING_NAME = 2 };
+
+/* A rig's joint counts. */
+enum { RS_NUM_ROT = 0, RS_NUM_OFF = 1, RS_NUM_LEN = 2 };
+
+/* The resource caps of rigstream::Limits (limits.h), by index. */
+enum {
+  RS_LIMIT_MAX_INPUT_BYTES = 0,
+  RS_LIMIT_MAX_RIGS = 1,
+  RS_LIMIT_MAX_FRAMES = 2,
+  RS_LIMIT_MAX_JOINTS = 3,
+  RS_LIMIT_MAX_VALUES_PER_FIELD = 4,
+  RS_LIMIT_MAX_TOTAL_VALUES = 5,
+  RS_LIMIT_MAX_JSON_DEPTH = 6
+};
+
+/* ---- library ----------------------------------------------------------------------------- */
+
+/* RS_ABI_VERSION of the compiled library (lets a host check that glue and module match). */
+uint32_t rs_abi_version(void);
+
+/* Stable name of a status code, NUL-terminated, static storage: "OK", "ZFP_TRUNCATED", ...;
+ * "UNKNOWN" for a value that is not a code. Never NULL. */
+const char* rs_error_code_name(int32_t code);
+
+/* Allocates `size` bytes for a host to copy input into (WebAssembly hosts cannot reach memory
+ * any other way). NULL when out of memory; size 0 returns a valid pointer to free. */
+void* rs_alloc(size_t size);
+
+/* Frees what rs_alloc returned; NULL is a no-op. */
+void rs_free(void* pointer);
+
+/* Bytes currently allocated from the C heap (malloc'ed and not freed), for leak tests; 0 when the
+ * platform cannot tell. Not a fast call. */
+double rs_heap_used(void);
+
+/* ---- decoder ----------------------------------------------------------------------------- */
+
+/* A decoder with default options (Limits{} and a strict version check). NULL when out of memory. */
+rs_decoder* rs_decoder_create(void);
+
+/* Frees a decoder. Segments it returned stay valid (they own their data). NULL is a no-op. */
+void rs_decoder_destroy(rs_decoder* decoder);
+
+/* Sets one RS_LIMIT_* cap. `value` must be a non-negative integer that fits the cap: uint32 for
+ * MAX_RIGS and MAX_JOINTS; at most 1024 for MAX_JSON_DEPTH (the JSON check recurses per level,
+ * and deeper nesting could exhaust a WebAssembly host's stack); at most SIZE_MAX / sizeof(float)
+ * (2^30 - 1 on wasm32) for the two value caps; at most 2^53 otherwise. Returns RS_OK, or
+ * RS_INVALID_ARGUMENT (NULL decoder, unknown limit, bad value) leaving the option unchanged. */
+int32_t rs_decoder_set_limit(rs_decoder* decoder, int32_t limit, double value);
+
+/* The current value of one RS_LIMIT_* cap; -1 for a NULL decoder or an unknown limit. */
+double rs_decoder_get_limit(const rs_decoder* decoder, int32_t limit);
+
+/* strict != 0: only "0.3.x" versions decode (the default); 0: any version string is accepted.
+ * Returns RS_OK, or RS_INVALID_ARGUMENT for a NULL decoder. */
+int32_t rs_decoder_set_strict_version(rs_decoder* decoder, int32_t strict);
+
+/* Decodes one rig JSON segment of `size` bytes (need not be NUL-terminated or padded).
+ * On success stores a new segment in *out (free it with rs_segment_free) and returns RS_OK.
+ * On failure stores NULL in *out (when `out` is not NULL), returns the status code, and records
+ * it with its JSON path and message in the decoder (rs_last_error_*). A NULL decoder or `out`, or
+ * NULL `data` with a non-zero size, give RS_INVALID_ARGUMENT. Safe for untrusted input. */
+int32_t rs_decode(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out);
+
+/* The status of the decoder's last rs_decode (RS_OK after a success); RS_INVALID_ARGUMENT for a
+ * NULL decoder. */
+int32_t rs_last_error_code(const rs_decoder* decoder);
+
+/* The JSON path of the last error ("rigs[1].boneRot"; "" for the whole input or after a success),
+ * as pointer + *length (length may be NULL). Valid until the next rs_decode on this decoder or
+ * its destruction. A NULL decoder gives "". */
+const char* rs_last_error_path(const rs_decoder* decoder, size_t* length);
+
+/* The last error's sentence for people ("" after a success); same lifetime as the path. */
+const char* rs_last_error_message(const rs_decoder* decoder, size_t* length);
+
+/* ---- segment ----------------------------------------------------------------------------- */
+
+/* Frees a segment and its arena; every pointer obtained from it becomes invalid. NULL is a no-op. */
+void rs_segment_free(rs_segment* segment);
+
+/* The segment's "version" string (pointer + *length). "" for NULL. */
+const char* rs_segment_version(const rs_segment* segment, size_t* length);
+
+/* The header's inclusive frame range and frame rate; 0 for NULL. */
+double rs_segment_start_frame(const rs_segment* segment);
+double rs_segment_end_frame(const rs_segment* segment);
+double rs_segment_fps(const rs_segment* segment);
+
+/* Number of rigs; 0 for NULL. Rig indices below run from 0 to this minus 1. */
+size_t rs_segment_rig_count(const rs_segment* segment);
+
+/* The float arena holding every rig's fields, and its length in floats. The pointer is never
+ * NULL for a valid segment (an empty arena still has an address); NULL for a NULL segment. */
+const float* rs_segment_arena(const rs_segment* segment);
+size_t rs_segment_arena_count(const rs_segment* segment);
+
+/* One of a rig's RS_STRING_* strings (pointer + *length); "" for a bad handle, index or kind. */
+const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, size_t* length);
+
+/* The rig's inclusive frame range (the header's unless the rig overrides it); 0 when out of range. */
+double rs_rig_start_frame(const rs_segment* segment, size_t rig);
+double rs_rig_end_frame(const rs_segment* segment, size_t rig);
+
+/* One of the rig's RS_NUM_* joint counts; 0 when out of range. */
+uint32_t rs_rig_num(const rs_segment* segment, size_t rig, int32_t which);
+
+/* The range of an RS_FIELD_* field inside the arena, in floats (not bytes). count is 0 for an
+ * absent field (and for a bad handle, index or field); offset + count <= rs_segment_arena_count. */
+size_t rs_rig_field_offset(const rs_segment* segment, size_t rig, int32_t field);
+size_t rs_rig_field_count(const rs_segment* segment, size_t rig, int32_t field);
+
+/* Pointer to the first float of a field (rs_segment_arena + offset), with *count (may be NULL)
+ * set to its length; for an absent field a valid pointer with count 0; NULL and 0 when out of
+ * range. */
+const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, size_t* count);
+
+/* ---- pose (humanoids) --------------------------------------------------------------------- */
+
+/* Poses a humanoid rig (numRot == 20) at an absolute, possibly fractional `frame`, clamped to the
+ * rig's range, with the maths of include/rigstream/pose.h (DESIGN.md "Skeleton and pose"): the
+ * rig's fields are sampled (linear for loc and offsets, slerp on the shorter arc for rotations),
+ * then forward kinematics writes the 20 joints' world positions (60 floats, x,y,z in seed order)
+ * to `positions` and, when `world_rotations` is not NULL, their world rotations (80 floats,
+ * x,y,z,w, normalised). The first 4 boneOff entries are used when numOff >= 4 and the first 20
+ * lengths when numLen >= 20; otherwise the model's defaults. Returns RS_OK, or
+ * RS_INVALID_ARGUMENT (NULL segment or positions, bad rig index, NaN frame, numRot != 20),
+ * writing nothing. */
+int32_t rs_rig_pose(const rs_segment* segment, size_t rig, double frame, float* positions,
+                    float* world_rotations);
+
+#ifdef __cplusplus
+}  /* extern "C" */
+#endif
+
+#endif /* RIGSTREAM_RIGSTREAM_H */

@@ -1,0 +1,354 @@
+// The C ABI (include/rigstream/rigstream.h) over rigstream::decode_segment.
+//
+// Compiled into rigstream_core for native and WebAssembly builds alike. Nothing here may throw
+// across the ABI: natively, allocation failures become RS_OUT_OF_MEMORY; the WebAssembly build has
+// no exceptions, and its limits keep allocations far below what the heap can grow to.
+#include "rigstream/rigstream.h"
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <new>
+#include <string>
+#include <utility>
+
+#if defined(__EMSCRIPTEN__) || defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include "rigstream/error.h"
+#include "rigstream/pose.h"
+#include "rigstream/segment.h"
+
+struct rs_decoder {
+  rigstream::DecodeOptions options;
+  rigstream::Error last_error;
+};
+
+struct rs_segment {
+  rigstream::Segment segment;
+};
+
+namespace {
+
+using rigstream::ErrorCode;
+
+constexpr double kMaxExactInteger = 9007199254740992.0;  // 2^53
+// The JSON validator recurses once per nesting level; deeper limits could exhaust the host's
+// stack (a WebAssembly engine's stack holds about 4,000 levels in Node 20), so the ABI stops here.
+constexpr double kMaxJsonDepth = 1024;
+// Float counts above this cannot be allocated as one array on this platform (wasm32: 2^30), so a
+// value cap above it would only defer the failure into the allocator.
+constexpr double kMaxFloatCount =
+    static_cast<double>(SIZE_MAX / sizeof(float)) < kMaxExactInteger
+        ? static_cast<double>(SIZE_MAX / sizeof(float))
+        : kMaxExactInteger;
+
+int32_t code_of(ErrorCode code) { return static_cast<int32_t>(code); }
+
+const char* string_out(const std::string& text, size_t* length) {
+  if (length) *length = text.size();
+  return text.c_str();
+}
+
+const char* empty_string(size_t* length) {
+  if (length) *length = 0;
+  return "";
+}
+
+const rigstream::Rig* rig_at(const rs_segment* segment, size_t rig) {
+  if (!segment || rig >= segment->segment.rigs.size()) return nullptr;
+  return &segment->segment.rigs[rig];
+}
+
+bool valid_field(int32_t field) { return field >= 0 && field < rigstream::kFieldCount; }
+
+const rigstream::FieldRange* field_at(const rs_segment* segment, size_t rig, int32_t field) {
+  const rigstream::Rig* r = rig_at(segment, rig);
+  if (!r || !valid_field(field)) return nullptr;
+  return &r->fields[field];
+}
+
+// A limit value is acceptable when it is a whole number in [0, max].
+bool whole_in_range(double value, double max) {
+  return std::isfinite(value) && value >= 0 && value <= max && std::floor(value) == value;
+}
+
+// Runs decode_segment and stores the outcome; a native bad_alloc becomes out_of_memory.
+int32_t decode_into(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out) {
+  rigstream::Result<rigstream::Segment> result = rigstream::decode_segment(data, size, decoder->options);
+  if (!result.ok()) {
+    decoder->last_error = result.error();
+    return code_of(decoder->last_error.code);
+  }
+  rs_segment* segment = new (std::nothrow) rs_segment{result.take()};
+  if (!segment) {
+    decoder->last_error = rigstream::make_error(ErrorCode::out_of_memory, "",
+                                                "out of memory while storing the decoded segment");
+    return code_of(ErrorCode::out_of_memory);
+  }
+  *out = segment;
+  return code_of(ErrorCode::ok);
+}
+
+// The first 4 offsets of a rig at local frame t, interpolated like pose::sample (t clamped to
+// [0, frames-1]). Done here rather than through pose::sample so that a rig with more offsets
+// needs no buffer: posing never allocates, so it never grows (and detaches) WASM memory.
+void sample_first_offsets(const float* off, uint32_t numOff, uint64_t frames, double t,
+                          float out[rigstream::pose::kOffsetCount * 3]) {
+  const double last = static_cast<double>(frames - 1);
+  const double clamped = t < 0 ? 0 : (t > last ? last : t);
+  const uint64_t f0 = static_cast<uint64_t>(clamped);
+  const uint64_t f1 = f0 + 1 < frames ? f0 + 1 : f0;
+  const float u = static_cast<float>(clamped - static_cast<double>(f0));
+  const uint64_t stride = 3ull * numOff;
+  for (int i = 0; i < rigstream::pose::kOffsetCount * 3; ++i) {
+    const float a = off[stride * f0 + i];
+    const float b = off[stride * f1 + i];
+    out[i] = a + u * (b - a);
+  }
+}
+
+// Samples one rig at local frame t (pose::sample) and runs forward kinematics on the result.
+int32_t pose_rig(const rigstream::Segment& segment, const rigstream::Rig& rig, double t,
+                 float* positions, float* world_rotations) {
+  namespace pose = rigstream::pose;
+  pose::RigTrack track;
+  track.frames = rig.frame_count();
+  track.numRot = rig.numRot;
+  track.loc = segment.data(rig.field(rigstream::Field::loc));
+  track.rot = segment.data(rig.field(rigstream::Field::boneRot));
+  float loc[3];
+  float rot[pose::kJointCount * 4];
+  if (!pose::sample(track, t, loc, rot, nullptr)) return RS_INVALID_ARGUMENT;
+  float off[pose::kOffsetCount * 3];
+  const bool has_offsets = rig.numOff >= static_cast<uint32_t>(pose::kOffsetCount);
+  if (has_offsets) {
+    sample_first_offsets(segment.data(rig.field(rigstream::Field::boneOff)), rig.numOff,
+                         track.frames, t, off);
+  }
+  pose::RigFrame frame;
+  frame.loc = loc;
+  frame.rot = rot;
+  frame.off = has_offsets ? off : nullptr;
+  frame.len = rig.numLen >= static_cast<uint32_t>(pose::kJointCount)
+                  ? segment.data(rig.field(rigstream::Field::boneLen)) : nullptr;
+  return pose::forward_kinematics(frame, positions, world_rotations) ? RS_OK : RS_INVALID_ARGUMENT;
+}
+
+}  // namespace
+
+extern "C" {
+
+uint32_t rs_abi_version(void) { return RS_ABI_VERSION; }
+
+const char* rs_error_code_name(int32_t code) {
+  if (code < 0 || code > code_of(ErrorCode::invalid_argument)) return "UNKNOWN";
+  return rigstream::error_code_name(static_cast<ErrorCode>(code));
+}
+
+void* rs_alloc(size_t size) { return std::malloc(size == 0 ? 1 : size); }
+
+void rs_free(void* pointer) { std::free(pointer); }
+
+double rs_heap_used(void) {
+#if defined(__EMSCRIPTEN__)
+  return static_cast<double>(mallinfo().uordblks);
+#elif defined(__GLIBC__)
+  return static_cast<double>(mallinfo2().uordblks);
+#else
+  return 0;
+#endif
+}
+
+rs_decoder* rs_decoder_create(void) { return new (std::nothrow) rs_decoder{}; }
+
+void rs_decoder_destroy(rs_decoder* decoder) { delete decoder; }
+
+int32_t rs_decoder_set_limit(rs_decoder* decoder, int32_t limit, double value) {
+  if (!decoder) return RS_INVALID_ARGUMENT;
+  rigstream::Limits& limits = decoder->options.limits;
+  const double u32_max = 4294967295.0;
+  switch (limit) {
+    case RS_LIMIT_MAX_INPUT_BYTES:
+      if (!whole_in_range(value, kMaxExactInteger)) return RS_INVALID_ARGUMENT;
+      limits.max_input_bytes = static_cast<uint64_t>(value);
+      return RS_OK;
+    case RS_LIMIT_MAX_RIGS:
+      if (!whole_in_range(value, u32_max)) return RS_INVALID_ARGUMENT;
+      limits.max_rigs = static_cast<uint32_t>(value);
+      return RS_OK;
+    case RS_LIMIT_MAX_FRAMES:
+      if (!whole_in_range(value, kMaxExactInteger)) return RS_INVALID_ARGUMENT;
+      limits.max_frames = static_cast<uint64_t>(value);
+      return RS_OK;
+    case RS_LIMIT_MAX_JOINTS:
+      if (!whole_in_range(value, u32_max)) return RS_INVALID_ARGUMENT;
+      limits.max_joints = static_cast<uint32_t>(value);
+      return RS_OK;
+    case RS_LIMIT_MAX_VALUES_PER_FIELD:
+      if (!whole_in_range(value, kMaxFloatCount)) return RS_INVALID_ARGUMENT;
+      limits.max_values_per_field = static_cast<uint64_t>(value);
+      return RS_OK;
+    case RS_LIMIT_MAX_TOTAL_VALUES:
+      if (!whole_in_range(value, kMaxFloatCount)) return RS_INVALID_ARGUMENT;
+      limits.max_total_values = static_cast<uint64_t>(value);
+      return RS_OK;
+    case RS_LIMIT_MAX_JSON_DEPTH:
+      if (!whole_in_range(value, kMaxJsonDepth)) return RS_INVALID_ARGUMENT;
+      limits.max_json_depth = static_cast<uint32_t>(value);
+      return RS_OK;
+    default:
+      return RS_INVALID_ARGUMENT;
+  }
+}
+
+double rs_decoder_get_limit(const rs_decoder* decoder, int32_t limit) {
+  if (!decoder) return -1;
+  const rigstream::Limits& limits = decoder->options.limits;
+  switch (limit) {
+    case RS_LIMIT_MAX_INPUT_BYTES: return static_cast<double>(limits.max_input_bytes);
+    case RS_LIMIT_MAX_RIGS: return limits.max_rigs;
+    case RS_LIMIT_MAX_FRAMES: return static_cast<double>(limits.max_frames);
+    case RS_LIMIT_MAX_JOINTS: return limits.max_joints;
+    case RS_LIMIT_MAX_VALUES_PER_FIELD: return static_cast<double>(limits.max_values_per_field);
+    case RS_LIMIT_MAX_TOTAL_VALUES: return static_cast<double>(limits.max_total_values);
+    case RS_LIMIT_MAX_JSON_DEPTH: return limits.max_json_depth;
+    default: return -1;
+  }
+}
+
+int32_t rs_decoder_set_strict_version(rs_decoder* decoder, int32_t strict) {
+  if (!decoder) return RS_INVALID_ARGUMENT;
+  decoder->options.strict_version = strict != 0;
+  return RS_OK;
+}
+
+int32_t rs_decode(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out) {
+  if (out) *out = nullptr;
+  if (!decoder) return RS_INVALID_ARGUMENT;
+  if (!out || (!data && size != 0)) {
+    decoder->last_error = rigstream::make_error(
+        ErrorCode::invalid_argument, "", !out ? "rs_decode: out is NULL" : "rs_decode: data is NULL");
+    return RS_INVALID_ARGUMENT;
+  }
+  decoder->last_error = rigstream::Error{};
+  static const uint8_t kEmpty[1] = {0};
+  const uint8_t* bytes = data ? data : kEmpty;
+#if defined(__cpp_exceptions)
+  try {
+    return decode_into(decoder, bytes, size, out);
+  } catch (const std::bad_alloc&) {
+    decoder->last_error = rigstream::make_error(ErrorCode::out_of_memory, "",
+                                                "out of memory while decoding");
+    return RS_OUT_OF_MEMORY;
+  }
+#else
+  return decode_into(decoder, bytes, size, out);
+#endif
+}
+
+int32_t rs_last_error_code(const rs_decoder* decoder) {
+  return decoder ? code_of(decoder->last_error.code) : RS_INVALID_ARGUMENT;
+}
+
+const char* rs_last_error_path(const rs_decoder* decoder, size_t* length) {
+  return decoder ? string_out(decoder->last_error.path, length) : empty_string(length);
+}
+
+const char* rs_last_error_message(const rs_decoder* decoder, size_t* length) {
+  return decoder ? string_out(decoder->last_error.message, length) : empty_string(length);
+}
+
+void rs_segment_free(rs_segment* segment) { delete segment; }
+
+const char* rs_segment_version(const rs_segment* segment, size_t* length) {
+  return segment ? string_out(segment->segment.version, length) : empty_string(length);
+}
+
+double rs_segment_start_frame(const rs_segment* segment) {
+  return segment ? static_cast<double>(segment->segment.startFrame) : 0;
+}
+
+double rs_segment_end_frame(const rs_segment* segment) {
+  return segment ? static_cast<double>(segment->segment.endFrame) : 0;
+}
+
+double rs_segment_fps(const rs_segment* segment) { return segment ? segment->segment.fps : 0; }
+
+size_t rs_segment_rig_count(const rs_segment* segment) {
+  return segment ? segment->segment.rigs.size() : 0;
+}
+
+const float* rs_segment_arena(const rs_segment* segment) {
+  if (!segment) return nullptr;
+  // An empty std::vector may have no storage; any non-NULL address serves for zero floats.
+  static const float kNoFloats[1] = {0};
+  return segment->segment.arena.empty() ? kNoFloats : segment->segment.arena.data();
+}
+
+size_t rs_segment_arena_count(const rs_segment* segment) {
+  return segment ? segment->segment.arena.size() : 0;
+}
+
+const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, size_t* length) {
+  const rigstream::Rig* r = rig_at(segment, rig);
+  if (!r) return empty_string(length);
+  switch (which) {
+    case RS_STRING_ID: return string_out(r->id, length);
+    case RS_STRING_TYPE: return string_out(r->type, length);
+    case RS_STRING_NAME: return string_out(r->name, length);
+    default: return empty_string(length);
+  }
+}
+
+double rs_rig_start_frame(const rs_segment* segment, size_t rig) {
+  const rigstream::Rig* r = rig_at(segment, rig);
+  return r ? static_cast<double>(r->startFrame) : 0;
+}
+
+double rs_rig_end_frame(const rs_segment* segment, size_t rig) {
+  const rigstream::Rig* r = rig_at(segment, rig);
+  return r ? static_cast<double>(r->endFrame) : 0;
+}
+
+uint32_t rs_rig_num(const rs_segment* segment, size_t rig, int32_t which) {
+  const rigstream::Rig* r = rig_at(segment, rig);
+  if (!r) return 0;
+  switch (which) {
+    case RS_NUM_ROT: return r->numRot;
+    case RS_NUM_OFF: return r->numOff;
+    case RS_NUM_LEN: return r->numLen;
+    default: return 0;
+  }
+}
+
+size_t rs_rig_field_offset(const rs_segment* segment, size_t rig, int32_t field) {
+  const rigstream::FieldRange* range = field_at(segment, rig, field);
+  return range && range->count ? static_cast<size_t>(range->offset) : 0;
+}
+
+size_t rs_rig_field_count(const rs_segment* segment, size_t rig, int32_t field) {
+  const rigstream::FieldRange* range = field_at(segment, rig, field);
+  return range ? static_cast<size_t>(range->count) : 0;
+}
+
+const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, size_t* count) {
+  const rigstream::FieldRange* range = field_at(segment, rig, field);
+  if (count) *count = range ? static_cast<size_t>(range->count) : 0;
+  if (!range) return nullptr;
+  return rs_segment_arena(segment) + (range->count ? range->offset : 0);
+}
+
+int32_t rs_rig_pose(const rs_segment* segment, size_t rig, double frame, float* positions,
+                    float* world_rotations) {
+  const rigstream::Rig* r = rig_at(segment, rig);
+  if (!r || !positions || std::isnan(frame) || r->numRot != rigstream::pose::kJointCount) {
+    return RS_INVALID_ARGUMENT;
+  }
+  // Local frame index; +-inf clamp to the ends like any out-of-range frame.
+  const double t = frame - static_cast<double>(r->startFrame);
+  return pose_rig(segment->segment, *r, t, positions, world_rotations);
+}
+
+}  // extern "C"

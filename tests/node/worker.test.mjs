@@ -1,0 +1,69 @@
+// The module worker entry in Node (worker_threads): decoding off the main thread returns the same
+// values as a main-thread decode, transferred (not shared), and errors come back as RigDecodeError.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { Worker } from 'node:worker_threads';
+import { createDecoder, createWorkerDecoder, RigDecodeError } from 'rigstream';
+import { tempDir, randomSegment, firstBitDifference } from './helpers.mjs';
+
+let tmp;
+before(() => { tmp = tempDir(); });
+after(() => tmp.cleanup());
+
+test('worker round trip equals the main-thread decode; errors keep code and path', async () => {
+  const { json, expected } = randomSegment(77, tmp.dir, { maxRigs: 3 });
+  const local = await createDecoder();
+  const mine = local.decode(json);
+  const worker = await createWorkerDecoder();
+  try {
+    assert.ok(['simd', 'scalar'].includes(worker.variant));
+    const bytes = new TextEncoder().encode(json).buffer;
+    const [fromString, fromBytes] = await Promise.all([worker.decode(json), worker.decode(bytes, { transfer: true })]);
+    assert.equal(bytes.byteLength, 0, 'the transferred input buffer moved to the worker');
+    for (const result of [fromString, fromBytes]) {
+      assert.equal(result.rigs.length, expected.rigs.length);
+      assert.equal(result.startFrame, mine.startFrame);
+      result.rigs.forEach((rig, i) => {
+        assert.equal(rig.id, mine.rigs[i].id);
+        assert.equal(rig.frameCount, mine.rigs[i].frameCount);
+        for (const field of ['loc', 'boneRot', 'boneOff', 'boneLen']) {
+          assert.ok(rig[field] instanceof Float32Array);
+          assert.equal(rig[field].buffer, result.buffer, 'all arrays view the transferred buffer');
+          assert.equal(firstBitDifference(rig[field], mine.rigs[i][field]), -1, `rigs[${i}].${field}`);
+          assert.equal(firstBitDifference(rig[field], expected.rigs[i][field]), -1, `rigs[${i}].${field} vs libzfp`);
+        }
+      });
+    }
+    await assert.rejects(worker.decode('{"version":"0.3.0","header":{}}'),
+      (e) => e instanceof RigDecodeError && e.code === 'MISSING_KEY' && e.path.startsWith('header.'));
+    const again = await worker.decode(json);
+    assert.equal(again.rigs.length, expected.rigs.length, 'the worker still decodes after an error');
+  } finally {
+    await worker.terminate();
+    mine.free();
+    local.destroy();
+  }
+  await assert.rejects(worker.decode(json), /terminated/);
+});
+
+test('the worker entry speaks its protocol to a plain worker_threads Worker', async () => {
+  const { json } = randomSegment(78, tmp.dir, { maxRigs: 1 });
+  const worker = new Worker(new URL(import.meta.resolve('rigstream/worker')));
+  const replies = [];
+  const next = () => new Promise((resolve) => worker.once('message', resolve));
+  worker.postMessage({ id: 1, op: 'decode', input: json });
+  replies.push(await next());
+  worker.postMessage({ id: 2, op: 'init', options: { simd: false } });
+  replies.push(await next());
+  worker.postMessage({ id: 3, op: 'decode', input: json });
+  replies.push(await next());
+  worker.postMessage({ id: 4, op: 'bogus' });
+  replies.push(await next());
+  await worker.terminate();
+  assert.equal(replies[0].ok, false, 'decode before init is refused');
+  assert.deepEqual(replies[1], { id: 2, ok: true, result: { variant: 'scalar' } });
+  assert.equal(replies[2].ok, true);
+  assert.ok(replies[2].result.buffer instanceof ArrayBuffer);
+  assert.equal(replies[3].ok, false);
+  assert.match(replies[3].error.message, /unknown op/);
+});

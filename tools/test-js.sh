@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# JavaScript tests, run by tools/test.sh after the native suites:
+#   1. builds the WebAssembly package (dist/) when it is missing or older than its sources
+#   2. tsc --noEmit --strict on the hand-written .d.ts files (through tests/node/types-check.ts)
+#   3. node --test tests/node/  (needs the native CLI: $RIGSTREAM_CLI, default build/rigstream)
+#   4. the browser tests, when tests/browser/run.mjs exists
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+
+bash tools/build-wasm.sh --if-stale
+
+export RIGSTREAM_CLI="${RIGSTREAM_CLI:-$root/build/rigstream}"
+if [ ! -x "$RIGSTREAM_CLI" ]; then
+  bash tools/native-build.sh build
+fi
+
+echo "== tsc --noEmit --strict (package types)"
+node_modules/.bin/tsc -p tests/node/tsconfig.json --noEmit --strict
+
+echo "== node --test tests/node/"
+node --test tests/node/
+
+if [ -f tests/browser/run.mjs ]; then
+  echo "== browser tests"
+  node tests/browser/run.mjs
+fi
