@@ -1,0 +1,356 @@
+// Scene objects for decoded rigs: a skinned humanoid (20-bone Skeleton + procedurally generated
+// SkinnedMesh in the DESIGN.md rest pose), a ball, and a generic rig drawn as points and lines so
+// that no rig type is silently dropped. Each model exposes the same small interface:
+//   object (THREE.Object3D to add to a scene), setPose(pose), jointPositions(), dispose().
+import * as THREE from 'three';
+import {
+  HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINTS, HUMANOID_JOINT_COUNT,
+  OFFSET_JOINTS, DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig, isBallRig,
+} from './skeleton.js';
+
+// Next joint along each chain: the skin around a joint blends with it.
+const CHAIN_CHILD = { 0: 9, 1: 2, 2: 3, 3: 4, 5: 6, 6: 7, 7: 8, 9: 10, 10: 11, 11: 18,
+  12: 13, 13: 14, 15: 16, 16: 17, 18: 19 };
+
+// Radius of the skin around each bone at its start and its end (metres), x/z scale for the torso.
+const BONE_SHAPE = [
+  { r0: 0.13, r1: 0.13, sx: 1.25, sz: 0.75 },           // pelvis
+  { r0: 0.08, r1: 0.055 }, { r0: 0.055, r1: 0.042 },    // right thigh, shin
+  { r0: 0.045, r1: 0.04, sz: 0.6 }, { r0: 0.038, r1: 0.03, sz: 0.6 }, // right foot, toe
+  { r0: 0.08, r1: 0.055 }, { r0: 0.055, r1: 0.042 },    // left
+  { r0: 0.045, r1: 0.04, sz: 0.6 }, { r0: 0.038, r1: 0.03, sz: 0.6 },
+  { r0: 0.13, r1: 0.135, sx: 1.25, sz: 0.75 },          // spine2
+  { r0: 0.135, r1: 0.145, sx: 1.3, sz: 0.75 },          // spine3
+  { r0: 0.145, r1: 0.12, sx: 1.35, sz: 0.7 },           // spine4 (chest)
+  { r0: 0.05, r1: 0.042 }, { r0: 0.04, r1: 0.032 }, { r0: 0.035, r1: 0.03, sz: 0.5 }, // right arm
+  { r0: 0.05, r1: 0.042 }, { r0: 0.04, r1: 0.032 }, { r0: 0.035, r1: 0.03, sz: 0.5 }, // left arm
+  { r0: 0.045, r1: 0.045 },                              // neck
+  null,                                                  // head: a sphere, see headPiece
+];
+const BLEND = 0.25; // fraction of a bone's length over which its skin blends with a neighbour
+
+const tmpQ = new THREE.Quaternion();
+const tmpQ2 = new THREE.Quaternion();
+const tmpV = new THREE.Vector3();
+
+/** A stable colour per rig id: ids that differ only by a trailing number ("home-3", "home-7")
+ *  share a hue (a team), the number varies the lightness a little. */
+export function colorForId(id) {
+  const m = /^(.*?)[-_ ]?(\d*)$/.exec(String(id));
+  const group = m[1] || String(id);
+  let h = 2166136261;
+  for (let i = 0; i < group.length; i++) h = Math.imul(h ^ group.charCodeAt(i), 16777619);
+  const n = m[2] ? Number(m[2]) % 5 : 0;
+  const base = new THREE.Color(TEAM_COLORS[(h >>> 0) % TEAM_COLORS.length]);
+  return base.offsetHSL(0, 0, 0.03 * (n - 2));
+}
+// Kit colours that stand out on a green pitch and from each other.
+const TEAM_COLORS = [0xd62828, 0x1d4ed8, 0xf4c430, 0xf2f2f2, 0xf77f00, 0x7b2cbf, 0x00a6c8, 0x2b2d42];
+
+/**
+ * A humanoid rig: `bones` (20 THREE.Bone in seed order, named after the joints), a `skeleton`, a
+ * skinned `mesh`, all under `object`. Sized from the rig's boneLen (per joint, when present and
+ * valid) and its first frame of boneOff (when present), the model defaults otherwise.
+ */
+export class HumanoidModel {
+  /** @param rig a decoded humanoid rig (numRot 20) @param options {color} */
+  constructor(rig, options = {}) {
+    this.kind = 'humanoid';
+    this.id = rig.id;
+    this.lengths = boneLengthsOf(rig);
+    this.object = new THREE.Group();
+    this.object.name = `rig:${rig.id}`;
+    this.bones = HUMANOID_JOINTS.map((name, i) => {
+      const bone = new THREE.Bone();
+      bone.name = name;
+      bone.quaternion.fromArray(HUMANOID_REST_ROTATIONS[i]);
+      return bone;
+    });
+    for (let i = 1; i < HUMANOID_JOINT_COUNT; i++) this.bones[HUMANOID_PARENTS[i]].add(this.bones[i]);
+    const bindOffsets = firstFrameOffsets(rig);
+    this._placeBones(bindOffsets, null);
+    this.skeleton = new THREE.Skeleton(this.bones);
+    const material = new THREE.MeshStandardMaterial({
+      color: options.color ?? colorForId(rig.id), roughness: 0.7, metalness: 0.05 });
+    this.mesh = new THREE.SkinnedMesh(buildHumanoidGeometry(this.bones, this.lengths), material);
+    this.mesh.name = `skin:${rig.id}`;
+    this.mesh.castShadow = true;
+    this.mesh.receiveShadow = true;
+    this.mesh.frustumCulled = false; // bounds move with the pose; recomputing them per frame costs more
+    this.mesh.add(this.bones[0]);
+    this.object.add(this.mesh);
+    this.object.updateMatrixWorld(true);
+    this.mesh.bind(this.skeleton);
+    this._pose = null;
+  }
+
+  // Local positions of every bone: along the parent's bone, or from an offset (DESIGN.md).
+  _placeBones(offsets, worldRot) {
+    for (let i = 1; i < HUMANOID_JOINT_COUNT; i++) {
+      const p = HUMANOID_PARENTS[i];
+      const bone = this.bones[i];
+      const k = OFFSET_JOINTS[i];
+      if (k === undefined) { bone.position.set(0, this.lengths[p], 0); continue; }
+      const atNeck = i === 12 || i === 15;       // shoulders hang off baseNeck, hips off the pelvis
+      const base = atNeck ? this.lengths[11] : 0; // P_18 = P_11 + W_11 (0, len_11, 0)
+      if (offsets && offsets[k]) {
+        // world-space offset -> frame of the parent bone (pelvis W_0, or spine4 W_11)
+        tmpV.fromArray(offsets[k]);
+        if (worldRot) tmpV.applyQuaternion(tmpQ2.copy(worldRot[atNeck ? 1 : 0]).invert());
+      } else {
+        tmpV.fromArray(DEFAULT_OFFSETS[k]);
+      }
+      bone.position.set(tmpV.x, tmpV.y + base, tmpV.z);
+    }
+  }
+
+  /** Applies a sampled pose {loc, rot (80 numbers, normalised xyzw), off (numOff*3)}:
+   *  W_i = W_parent * R_i * q_i, root at loc, offset joints from boneOff when present. */
+  setPose(pose) {
+    const b = this.bones;
+    b[0].position.set(pose.loc[0], pose.loc[1], pose.loc[2]);
+    for (let i = 0; i < HUMANOID_JOINT_COUNT; i++) {
+      tmpQ.set(pose.rot[i * 4], pose.rot[i * 4 + 1], pose.rot[i * 4 + 2], pose.rot[i * 4 + 3]);
+      b[i].quaternion.fromArray(HUMANOID_REST_ROTATIONS[i]).multiply(tmpQ);
+    }
+    const numOff = pose.off.length / 3;
+    if (numOff > 0) {
+      const w0 = b[0].quaternion.clone();
+      const w11 = w0.clone().multiply(b[9].quaternion).multiply(b[10].quaternion).multiply(b[11].quaternion);
+      const offsets = [0, 1, 2, 3].map((k) => (k < numOff ? [pose.off[k * 3], pose.off[k * 3 + 1], pose.off[k * 3 + 2]] : null));
+      this._placeBones(offsets, [w0, w11]);
+    } else {
+      this._placeBones(null, null);
+    }
+  }
+
+  /** World positions of the 20 joints, read from the scene graph, as [[x,y,z], ...]. */
+  jointPositions() {
+    this.object.updateMatrixWorld(true);
+    return this.bones.map((bone) => bone.getWorldPosition(tmpV).toArray());
+  }
+
+  /** Where a label goes: above the head. */
+  labelAnchor(target) {
+    return this.bones[19].getWorldPosition(target).add(tmpV.set(0, this.lengths[19] + 0.25, 0));
+  }
+
+  dispose() {
+    this.mesh.geometry.dispose();
+    this.mesh.material.dispose();
+    this.skeleton.dispose();
+    this.object.removeFromParent();
+  }
+}
+
+function firstFrameOffsets(rig) {
+  if (!rig.boneOff || !(rig.numOff > 0) || rig.boneOff.length < rig.numOff * 3) return null;
+  const out = [0, 1, 2, 3].map((k) => {
+    if (k >= rig.numOff) return null;
+    const v = [rig.boneOff[k * 3], rig.boneOff[k * 3 + 1], rig.boneOff[k * 3 + 2]];
+    return v.every(Number.isFinite) ? v : null;
+  });
+  return out;
+}
+
+// --- geometry: tubes around the bones in the bind pose, merged, with smooth skin weights.
+
+function buildHumanoidGeometry(bones, lengths) {
+  bones[0].updateMatrixWorld(true);
+  const parts = [];
+  for (let i = 0; i < HUMANOID_JOINT_COUNT; i++) {
+    const piece = i === 19 ? headPiece(lengths[19]) : tubePiece(i, lengths[i]);
+    parts.push(skinPiece(piece, i, lengths[i], bones));
+  }
+  parts.push(skinPiece(hipsPiece(bones), 0, lengths[0], bones, true));
+  return mergeParts(parts);
+}
+
+function tubePiece(i, length) {
+  const s = BONE_SHAPE[i];
+  const len = Math.max(length, 0.02);
+  // Cylinder's radiusTop is at +Y: the end of the bone.
+  const g = new THREE.CylinderGeometry(s.r1, s.r0, len, 10, 3, false);
+  g.translate(0, len / 2, 0);
+  g.scale(s.sx ?? 1, 1, s.sz ?? 1);
+  return g;
+}
+
+function headPiece(length) {
+  const r = Math.max(length, 0.05) * 0.5;
+  const g = new THREE.SphereGeometry(r, 12, 8);
+  g.scale(0.85, 1, 0.95);
+  g.translate(0, r, 0.01);
+  return g;
+}
+
+// A wide block across both hips so the legs join the torso without a gap.
+function hipsPiece(bones) {
+  const width = Math.max(0.18, bones[1].position.distanceTo(bones[5].position) + 0.12);
+  const g = new THREE.CylinderGeometry(0.11, 0.11, width, 10, 1, false);
+  g.rotateZ(Math.PI / 2);
+  g.scale(1, 1, 0.85);
+  g.translate((bones[1].position.x + bones[5].position.x) / 2, -0.02, 0);
+  return g;
+}
+
+// Moves a piece from bone i's local frame into the bind pose and gives it skin weights: near the
+// start of the bone it blends with the parent, near the end with the next joint of the chain.
+function skinPiece(geometry, i, length, bones, rigidToPelvis = false) {
+  const pos = geometry.attributes.position;
+  const n = pos.count;
+  const skinIndex = new Uint16Array(n * 4);
+  const skinWeight = new Float32Array(n * 4);
+  const parent = HUMANOID_PARENTS[i];
+  const child = CHAIN_CHILD[i];
+  const len = Math.max(length, 0.02);
+  for (let v = 0; v < n; v++) {
+    const t = THREE.MathUtils.clamp(pos.getY(v) / len, 0, 1);
+    let other = -1, wOther = 0;
+    if (!rigidToPelvis && parent >= 0 && t < BLEND) { other = parent; wOther = 0.5 * smooth(1 - t / BLEND); }
+    else if (!rigidToPelvis && child !== undefined && t > 1 - BLEND) { other = child; wOther = 0.5 * smooth((t - (1 - BLEND)) / BLEND); }
+    skinIndex[v * 4] = i;
+    skinWeight[v * 4] = 1 - wOther;
+    if (other >= 0) { skinIndex[v * 4 + 1] = other; skinWeight[v * 4 + 1] = wOther; }
+  }
+  geometry.applyMatrix4(bones[i].matrixWorld);
+  geometry.setAttribute('skinIndex', new THREE.Uint16BufferAttribute(skinIndex, 4));
+  geometry.setAttribute('skinWeight', new THREE.Float32BufferAttribute(skinWeight, 4));
+  return geometry;
+}
+
+function smooth(x) {
+  return x * x * (3 - 2 * x);
+}
+
+// Concatenates indexed pieces into one indexed geometry (few vertices: software rasterisers
+// skin every vertex on the CPU side of the GPU emulation, twice with shadows).
+function mergeParts(parts) {
+  const names = ['position', 'normal', 'skinIndex', 'skinWeight'];
+  let vertices = 0, indices = 0;
+  for (const p of parts) { vertices += p.attributes.position.count; indices += p.index.count; }
+  const merged = new THREE.BufferGeometry();
+  for (const name of names) {
+    const size = parts[0].attributes[name].itemSize;
+    const out = new (name === 'skinIndex' ? Uint16Array : Float32Array)(vertices * size);
+    let at = 0;
+    for (const p of parts) { out.set(p.attributes[name].array, at); at += p.attributes[name].array.length; }
+    merged.setAttribute(name, new THREE.BufferAttribute(out, size));
+  }
+  const index = new (vertices > 65535 ? Uint32Array : Uint16Array)(indices);
+  let at = 0, base = 0;
+  for (const p of parts) {
+    const src = p.index.array;
+    for (let k = 0; k < src.length; k++) index[at + k] = src[k] + base;
+    at += src.length;
+    base += p.attributes.position.count;
+    p.dispose();
+  }
+  merged.setIndex(new THREE.BufferAttribute(index, 1));
+  return merged;
+}
+
+/** A ball: a sphere with dark patches (so spin is visible) at loc, oriented by q_0. */
+export class BallModel {
+  constructor(rig, options = {}) {
+    this.kind = 'ball';
+    this.id = rig.id;
+    const radius = options.radius ?? 0.11;
+    const geometry = new THREE.IcosahedronGeometry(radius, 2);
+    const colors = new Float32Array(geometry.attributes.position.count * 3);
+    const p = geometry.attributes.position;
+    for (let v = 0; v < p.count; v++) {
+      const dark = (p.getX(v) > 0) !== (p.getY(v) > 0) !== (p.getZ(v) > 0);
+      colors.fill(dark ? 0.15 : 0.95, v * 3, v * 3 + 3);
+    }
+    geometry.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    this.mesh = new THREE.Mesh(geometry, new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.5 }));
+    this.mesh.castShadow = true;
+    this.mesh.name = `ball:${rig.id}`;
+    this.object = this.mesh;
+  }
+  setPose(pose) {
+    this.mesh.position.set(pose.loc[0], pose.loc[1], pose.loc[2]);
+    if (pose.rot.length >= 4) this.mesh.quaternion.set(pose.rot[0], pose.rot[1], pose.rot[2], pose.rot[3]);
+  }
+  jointPositions() {
+    this.mesh.updateMatrixWorld(true);
+    return [this.mesh.getWorldPosition(tmpV).toArray()];
+  }
+  labelAnchor(target) { return this.mesh.getWorldPosition(target).add(tmpV.set(0, 0.35, 0)); }
+  dispose() {
+    this.mesh.geometry.dispose();
+    this.mesh.material.dispose();
+    this.mesh.removeFromParent();
+  }
+}
+
+/** Offsets drawn (and reported as joints) per generic rig. */
+export const MAX_GENERIC_POINTS = 256;
+
+/** Any other rig: a sphere at loc (oriented by q_0 when it has rotations) and one point per
+ *  offset at loc + boneOff[k], joined to the root by lines. Joints: [root, ...offset points]. */
+export class GenericRigModel {
+  constructor(rig, options = {}) {
+    this.kind = 'generic';
+    this.id = rig.id;
+    // a hostile numOff must not create millions of meshes: the first MAX_GENERIC_POINTS are drawn
+    this.numOff = Math.min(MAX_GENERIC_POINTS, Math.max(0, rig.numOff | 0));
+    const color = options.color ?? colorForId(rig.id);
+    this.object = new THREE.Group();
+    this.object.name = `generic:${rig.id}`;
+    this.root = new THREE.Mesh(new THREE.SphereGeometry(0.06, 12, 8), new THREE.MeshStandardMaterial({ color }));
+    this.root.add(new THREE.AxesHelper(0.2));
+    this.object.add(this.root);
+    this.points = [];
+    const pointGeometry = new THREE.SphereGeometry(0.035, 8, 6);
+    for (let k = 0; k < this.numOff; k++) {
+      const m = new THREE.Mesh(pointGeometry, this.root.material);
+      this.points.push(m);
+      this.object.add(m);
+    }
+    this.lineGeometry = new THREE.BufferGeometry();
+    this.lineGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(this.numOff * 6), 3));
+    this.lines = new THREE.LineSegments(this.lineGeometry, new THREE.LineBasicMaterial({ color }));
+    this.lines.frustumCulled = false;
+    this.object.add(this.lines);
+  }
+  setPose(pose) {
+    this.root.position.set(pose.loc[0], pose.loc[1], pose.loc[2]);
+    if (pose.rot.length >= 4) this.root.quaternion.set(pose.rot[0], pose.rot[1], pose.rot[2], pose.rot[3]);
+    const line = this.lineGeometry.attributes.position;
+    for (let k = 0; k < this.numOff; k++) {
+      const x = pose.loc[0] + pose.off[k * 3], y = pose.loc[1] + pose.off[k * 3 + 1], z = pose.loc[2] + pose.off[k * 3 + 2];
+      this.points[k].position.set(x, y, z);
+      line.setXYZ(k * 2, pose.loc[0], pose.loc[1], pose.loc[2]);
+      line.setXYZ(k * 2 + 1, x, y, z);
+    }
+    line.needsUpdate = true;
+  }
+  jointPositions() {
+    this.object.updateMatrixWorld(true);
+    return [this.root, ...this.points].map((m) => m.getWorldPosition(tmpV).toArray());
+  }
+  labelAnchor(target) { return this.root.getWorldPosition(target).add(tmpV.set(0, 0.3, 0)); }
+  dispose() {
+    this.root.geometry.dispose();
+    this.root.material.dispose();
+    if (this.points[0]) this.points[0].geometry.dispose();
+    this.lineGeometry.dispose();
+    this.lines.material.dispose();
+    this.object.removeFromParent();
+  }
+}
+
+/** The model for a decoded rig: humanoid when it has 20 rotations, ball for type "ball",
+ *  generic otherwise. */
+export function createRigModel(rig, options = {}) {
+  if (isHumanoidRig(rig)) return new HumanoidModel(rig, options);
+  if (isBallRig(rig)) return new BallModel(rig, options);
+  return new GenericRigModel(rig, options);
+}
+
+/** Convenience: a humanoid in the rest pose with the model defaults (or the given rig's sizes). */
+export function createHumanoid(rig = { id: 'humanoid', numRot: 20, numOff: 0, numLen: 0 }, options = {}) {
+  return new HumanoidModel(rig, options);
+}

@@ -1,0 +1,320 @@
+// RigPlayer: plays a SegmentTimeline into a three.js scene. The pose at any time is a pure
+// function of the playhead (sampled from decoded segments: quaternion slerp with the double-cover
+// fix, position lerp), so seeking, joins between segments, late and missing segments never leave
+// stale state behind. Live sources are followed at a target latency with a jitter buffer and
+// catch-up.
+import * as THREE from 'three';
+import { RigLoader } from './loader.js';
+import { SegmentTimeline } from './timeline.js';
+import { createRigModel } from './models.js';
+import { sampleRig, createPoseBuffer } from './sampling.js';
+
+export class RigPlayer extends EventTarget {
+  /**
+   * @param options {
+   *   parent: THREE.Object3D the rigs are added to (default: this.object, a Group you add yourself),
+   *   loader: RigLoader (default: a new one), timeline: SegmentTimeline options,
+   *   modelOptions(rig) -> {color} per rig, loop = true, speed = 1,
+   *   targetLatency (seconds, live; default: the manifest's, else 3 segments' worth),
+   *   maxRigs = 512 (rigs drawn at most; more are skipped with one 'riglimit' event) }
+   */
+  constructor(options = {}) {
+    super();
+    this.object = new THREE.Group();
+    this.object.name = 'rigstream';
+    this.parent = options.parent ?? this.object;
+    this.loader = options.loader ?? new RigLoader();
+    this._ownsLoader = !options.loader;
+    this.timelineOptions = options.timeline ?? {};
+    this.modelOptions = options.modelOptions ?? (() => ({}));
+    this.loop = options.loop ?? true;
+    this.speed = options.speed ?? 1;
+    this.targetLatencyOption = options.targetLatency ?? null;
+    this.maxRigs = options.maxRigs ?? 512;
+    this._rigLimitReported = false;
+    this.frame = 0;
+    this.playing = false;
+    this.stalled = false;        // waiting for the segment at the playhead to arrive
+    this.models = new Map();     // rig id -> model
+    this.rigInfo = new Map();    // rig id -> {id, type, name}
+    this.timeline = null;
+    this.liveState = { live: false, latency: 0, mode: 'off', rate: 1 };
+    this._poses = new Map();
+    this._present = new Set();   // rigs with data at the playhead
+    this._hidden = new Set();    // rigs the user switched off (still reported by state())
+  }
+
+  /** Opens a segment or manifest URL and shows its first frame (live: the live edge minus the
+   *  target latency, once that much is buffered). Resolves when the source is open. */
+  async load(url) {
+    this.closeSource();
+    const timeline = new SegmentTimeline(this.loader, this.timelineOptions);
+    this.timeline = timeline;
+    for (const type of ['segmenterror', 'manifesterror', 'progress', 'buffered', 'ended', 'liveedge']) {
+      timeline.addEventListener(type, (e) => this.dispatchEvent(new CustomEvent(type, { detail: e.detail })));
+    }
+    timeline.addEventListener('segmentloaded', (e) => this._registerRigs(e.detail.segment));
+    timeline.addEventListener('evicted', () => this._dropForgottenRigs());
+    await timeline.open(url);
+    if (this.timeline !== timeline) return;
+    this.frame = timeline.live ? this._liveStartFrame() : (timeline.startFrame ?? 0);
+    await timeline.ensure(Math.floor(this.frame));
+    this._apply();
+  }
+
+  /** First frame, last frame and rate of the source. */
+  get startFrame() { return this.timeline ? this.timeline.startFrame : null; }
+  get endFrame() { return this.timeline ? this.timeline.endFrame : null; }
+  get fps() { return this.timeline ? this.timeline.fps : 30; }
+  get isLive() { return !!(this.timeline && this.timeline.live); }
+
+  play() { this.playing = true; this.dispatchEvent(new Event('play')); }
+  pause() { this.playing = false; this.dispatchEvent(new Event('pause')); }
+  setSpeed(speed) { if (Number.isFinite(speed) && speed >= 0 && speed <= 16) this.speed = speed; }
+
+  /** Moves the playhead to absolute `frame` (clamped to the source) and resolves once the
+   *  segments there are decoded (or failed) and the pose is applied. */
+  async seek(frame) {
+    if (!this.timeline || !Number.isFinite(frame)) return;
+    this.frame = this._clamp(frame);
+    const target = this.frame;
+    await this.timeline.ensure(Math.floor(target));
+    if (Math.ceil(target) !== Math.floor(target)) await this.timeline.ensure(Math.ceil(target));
+    if (this.frame === target) this._apply();
+  }
+
+  /** Advances the playhead by `dt` seconds of wall time (when playing) and poses every rig.
+   *  Call once per rendered frame. */
+  update(dt) {
+    if (!this.timeline) return;
+    if (this.playing && dt > 0) {
+      const rate = this.isLive ? this._liveRate() : 1;
+      const { frame: next, ended } = this._wrapped(this.frame + Math.min(dt, 1) * this.fps * this.speed * rate);
+      // Jitter buffer: never play into a segment that is still on its way (a failed or absent
+      // one is a gap and is played through); the playhead waits at the last decoded frame.
+      this.stalled = !this.timeline.isSettled(Math.floor(next));
+      if (this.stalled) this.timeline.update(Math.floor(next));
+      else {
+        this.frame = next;
+        if (ended) { this.pause(); this.dispatchEvent(new Event('ended')); }
+      }
+    } else if (this.isLive) {
+      this._updateLiveState();
+    }
+    this.timeline.update(Math.floor(this.frame));
+    this._apply();
+  }
+
+  /** Hides or shows rig `id` (it keeps being posed and reported by state()). */
+  setRigHidden(id, hidden) {
+    if (hidden) this._hidden.add(id); else this._hidden.delete(id);
+    const model = this.models.get(id);
+    if (model) model.object.visible = !hidden && this._present.has(id);
+  }
+
+  /** Ids of the rigs that have data at the playhead. */
+  presentRigs() { return [...this._present]; }
+
+  /** {frame, playing, rigs: [{id, type, name, kind, joints: [[x,y,z], ...]}]} for the rigs that
+   *  have data at the playhead, joints read from the scene graph (world space). */
+  state() {
+    const rigs = [];
+    for (const id of this._present) {
+      const model = this.models.get(id);
+      if (!model) continue;
+      const info = this.rigInfo.get(id);
+      rigs.push({ id, type: info.type, name: info.name, kind: model.kind, joints: model.jointPositions() });
+    }
+    return { frame: this.frame, playing: this.playing, rigs };
+  }
+
+  /** Stops following the current source and removes its rigs. */
+  closeSource() {
+    if (this.timeline) this.timeline.close();
+    this.timeline = null;
+    for (const model of this.models.values()) model.dispose();
+    this.models.clear();
+    this.rigInfo.clear();
+    this._poses.clear();
+    this._present = new Set();
+  }
+
+  dispose() {
+    this.closeSource();
+    if (this._ownsLoader) this.loader.dispose();
+  }
+
+  // --- internals
+
+  _clamp(frame) {
+    const start = this.startFrame ?? 0, end = this.endFrame ?? start;
+    return Math.min(Math.max(frame, start), end);
+  }
+
+  // Where the playhead goes next: {frame, ended}. Recorded sources loop or end; live ones never
+  // pass their newest frame, and a live stream that has ended stops at its end instead of looping.
+  _wrapped(frame) {
+    const start = this.startFrame, end = this.endFrame;
+    if (start === null) return { frame, ended: false };
+    if (this.isLive) return { frame: Math.min(frame, end), ended: false };
+    if (frame <= end) return { frame, ended: false };
+    if (this.loop && end > start && this.timeline.type !== 'live') return { frame: start + ((frame - start) % (end - start + 1)), ended: false };
+    return { frame: end, ended: true };
+  }
+
+  // Poses every rig that has data at the playhead; hides the others.
+  _apply() {
+    const timeline = this.timeline;
+    const f0 = Math.floor(this.frame);
+    const t = this.frame - f0;
+    const present = timeline.rigsAt(f0);
+    const visible = new Set();
+    for (const [id, a] of present) {
+      const model = this._modelFor(id, a.rig);
+      if (!model) continue;
+      const b = t > 0 ? timeline.lookup(id, f0 + 1) : null;
+      const pose = this._poseBuffer(id, a.rig);
+      if (b) sampleRig(a.rig, a.index, b.rig, b.index, t, pose);
+      else sampleRig(a.rig, a.index, a.rig, a.index, 0, pose);
+      model.setPose(pose);
+      model.object.visible = !this._hidden.has(id);
+      visible.add(id);
+    }
+    for (const [id, model] of this.models) if (!visible.has(id)) model.object.visible = false;
+    if (!sameSet(visible, this._present)) {
+      this._present = visible;
+      this.dispatchEvent(new Event('rigschange'));
+    }
+    this.dispatchEvent(new Event('timeupdate'));
+  }
+
+  _poseBuffer(id, rig) {
+    let pose = this._poses.get(id);
+    if (!pose || pose.rot.length !== rig.numRot * 4 || pose.off.length !== rig.numOff * 3) {
+      pose = createPoseBuffer(rig);
+      this._poses.set(id, pose);
+    }
+    return pose;
+  }
+
+  _modelFor(id, rig) {
+    let model = this.models.get(id);
+    // A rig whose shape changed between segments (another type or counts) gets a new model.
+    const info = this.rigInfo.get(id);
+    if (model && info && (info.numRot !== rig.numRot || info.numOff !== rig.numOff || info.type !== rig.type)) {
+      model.dispose();
+      model = null;
+    }
+    if (!model) {
+      if (this.models.size >= this.maxRigs) {
+        if (!this._rigLimitReported) this.dispatchEvent(new CustomEvent('riglimit', { detail: { limit: this.maxRigs } }));
+        this._rigLimitReported = true;
+        return null;
+      }
+      model = createRigModel(rig, this.modelOptions(rig));
+      this.models.set(id, model);
+      this.rigInfo.set(id, { id, type: rig.type, name: rig.name, numRot: rig.numRot, numOff: rig.numOff });
+      this.parent.add(model.object);
+      this.dispatchEvent(new CustomEvent('rigadded', { detail: { id, model } }));
+    }
+    return model;
+  }
+
+  _registerRigs(segment) {
+    for (const rig of segment.rigs) {
+      if (this.rigInfo.has(rig.id)) continue;
+      const model = this._modelFor(rig.id, rig);
+      if (model) model.object.visible = false;
+    }
+  }
+
+  // Rigs that no cached segment mentions any more are disposed: a long session with players
+  // coming and going keeps a bounded scene.
+  _dropForgottenRigs() {
+    const ids = this.timeline.cachedRigIds();
+    for (const [id, model] of this.models) {
+      if (ids.has(id) || this._present.has(id)) continue;
+      model.dispose();
+      this.models.delete(id);
+      this.rigInfo.delete(id);
+      this._poses.delete(id);
+      this.dispatchEvent(new CustomEvent('rigremoved', { detail: { id } }));
+    }
+  }
+
+  // --- live mode: target latency, jitter buffer, catch-up.
+
+  get targetLatency() {
+    const tl = this.timeline;
+    if (this.targetLatencyOption) return this.targetLatencyOption;
+    if (tl && tl.targetLatency) return tl.targetLatency;
+    const last = tl && tl.entries[tl.entries.length - 1];
+    const segmentSeconds = last ? (last.endFrame - last.startFrame + 1) / tl.fps : 1;
+    return Math.max(1, 3 * segmentSeconds);
+  }
+
+  // The newest frame that exists, extrapolated between manifest updates (segments arrive in steps).
+  _liveEdge() {
+    const tl = this.timeline;
+    const last = tl.endFrame ?? 0;
+    const sinceUpdate = (performance.now() - tl.liveEdgeTime) / 1000;
+    const lastEntry = tl.entries[tl.entries.length - 1];
+    const segmentFrames = lastEntry ? lastEntry.endFrame - lastEntry.startFrame + 1 : tl.fps;
+    return last + Math.min(sinceUpdate * tl.fps, segmentFrames);
+  }
+
+  // Last frame of the decoded range that holds the playhead (the jitter buffer's content).
+  _decodedAhead() {
+    const f = Math.floor(this.frame);
+    for (const [a, b] of this.timeline.bufferedRanges()) if (f >= a && f <= b) return b;
+    return this.frame;
+  }
+
+  _liveStartFrame() {
+    const edge = this.timeline.endFrame ?? 0;
+    return Math.max(this.timeline.startFrame ?? 0, edge - this.targetLatency * this.fps);
+  }
+
+  _updateLiveState() {
+    const latency = (this._liveEdge() - this.frame) / this.fps;
+    const buffered = (this._decodedAhead() - this.frame) / this.fps;
+    this.liveState.live = true;
+    this.liveState.latency = latency;
+    this.liveState.buffered = buffered;
+    return { latency, buffered };
+  }
+
+  // Playback rate multiplier for live (see liveControl); a jump moves the playhead itself.
+  _liveRate() {
+    const { latency, buffered } = this._updateLiveState();
+    const target = this.targetLatency;
+    const { rate, mode } = liveControl(latency, buffered, target, this.stalled, this.fps);
+    if (mode === 'jumped') this.frame = Math.max(this.frame, this._liveEdge() - target * this.fps);
+    this.liveState.mode = mode;
+    this.liveState.rate = rate;
+    return rate;
+  }
+}
+
+/**
+ * The live controller: from the latency to the live edge and the seconds decoded ahead of the
+ * playhead, the playback rate multiplier and a mode for the UI.
+ *   'jumped'      more than max(10 s, 4 x target) behind: skip to the target (rate 1)
+ *   'buffering'   nothing decoded ahead (or stalled): play on at 1, the jitter buffer holds us
+ *   'catching-up' more than 1.25 x target + 0.25 s behind: rate 1.25
+ *   'slowing'     closer than 0.6 x target: rate 0.9
+ *   'live'        otherwise: rate 1
+ */
+export function liveControl(latency, buffered, target, stalled = false, fps = 30) {
+  if (latency > target + Math.max(10, 4 * target)) return { rate: 1, mode: 'jumped' };
+  if (buffered <= 1 / fps || stalled) return { rate: 1, mode: 'buffering' };
+  if (latency > target * 1.25 + 0.25) return { rate: 1.25, mode: 'catching-up' };
+  if (latency < target * 0.6) return { rate: 0.9, mode: 'slowing' };
+  return { rate: 1, mode: 'live' };
+}
+
+function sameSet(a, b) {
+  if (a.size !== b.size) return false;
+  for (const x of a) if (!b.has(x)) return false;
+  return true;
+}

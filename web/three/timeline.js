@@ -1,0 +1,346 @@
+// SegmentTimeline: the segments of one source (a single segment or a manifest, recorded or live)
+// on an absolute frame axis. It fetches and decodes segments ahead of the playhead, keeps a bounded
+// LRU cache of decoded segments, answers "which data does rig R have at frame F", and for live
+// manifests follows the growing list (polling plus an optional Server-Sent Events push channel).
+// Sampling reads only cached, fully decoded segments, so a late, missing or corrupt segment can
+// leave a gap but never corrupts other frames.
+import { RigLoadError } from './loader.js';
+import { parseManifest, looksLikeManifest, ManifestError } from './manifest.js';
+
+const MAX_SOURCE_BYTES = 256 * 1024 * 1024;
+const MAX_LIVE_ENTRIES = 3600; // entries kept behind a live playhead (an hour of 1 s segments)
+
+export class SegmentTimeline extends EventTarget {
+  /**
+   * @param loader a RigLoader (decodes segments)
+   * @param options {maxCachedSegments = 16, aheadSeconds = 4, behindSeconds = 1,
+   *   concurrency = 2, liveRetries = 4, pollSeconds (live; default half a segment), push = true}
+   */
+  constructor(loader, options = {}) {
+    super();
+    this.loader = loader;
+    this.maxCachedSegments = Math.max(2, options.maxCachedSegments ?? 16);
+    this.aheadSeconds = options.aheadSeconds ?? 4;
+    this.behindSeconds = options.behindSeconds ?? 1;
+    this.concurrency = Math.max(1, options.concurrency ?? 2);
+    this.liveRetries = options.liveRetries ?? 4;
+    this.pollSeconds = options.pollSeconds ?? null;
+    this.usePush = options.push !== false;
+    this.entries = [];
+    this.fps = 30;
+    this.type = 'recorded';
+    this.live = false;
+    this.endList = true;
+    this.targetLatency = null;
+    this.url = null;
+    this.liveEdgeTime = 0;
+    this._byUrl = new Map();
+    this._pollTimer = null;
+    this._eventSource = null;
+    this._closed = false;
+    this._lastFrame = 0;
+  }
+
+  /** Opens a segment or manifest URL. Resolves once the source is known (for a single segment:
+   *  decoded). Rejects with RigLoadError / ManifestError when it cannot be used at all. */
+  async open(url) {
+    this.url = new URL(url, globalThis.location ? globalThis.location.href : undefined).href;
+    const bytes = await fetchBytes(this.url, { cache: 'no-cache' });
+    const json = sniffManifest(bytes);
+    if (json) {
+      this._applyManifest(parseManifest(json, this.url), true);
+      if (this.live) this._startLive();
+      return { kind: 'manifest', type: this.type };
+    }
+    const segment = await this.loader.parseAsync(bytes);
+    const entry = this._addEntry({ url: this.url, startFrame: segment.startFrame, endFrame: segment.endFrame });
+    this._setReady(entry, segment);
+    this.fps = segment.fps > 0 ? segment.fps : 30;
+    return { kind: 'segment', type: 'recorded' };
+  }
+
+  /** First and last frame of the whole source (null when empty). */
+  get startFrame() { return this.entries.length ? this.entries[0].startFrame : null; }
+  get endFrame() {
+    let end = null;
+    for (const e of this.entries) if (end === null || e.endFrame > end) end = e.endFrame;
+    return end;
+  }
+
+  /** Number of decoded segments held in memory (bounded by maxCachedSegments). */
+  get cachedCount() { return this.entries.filter((e) => e.status === 'ready').length; }
+
+  /** Merged frame ranges of the decoded segments: [[start, end], ...]. */
+  bufferedRanges() {
+    const out = [];
+    for (const e of this.entries) {
+      if (e.status !== 'ready') continue;
+      const last = out[out.length - 1];
+      if (last && e.startFrame <= last[1] + 1) last[1] = Math.max(last[1], e.endFrame);
+      else out.push([e.startFrame, e.endFrame]);
+    }
+    return out;
+  }
+
+  /** Entries whose frame range contains `frame`. */
+  entriesAt(frame) {
+    const list = this.entries;
+    let lo = 0, hi = list.length - 1, last = -1;
+    while (lo <= hi) {                       // last entry with startFrame <= frame
+      const mid = (lo + hi) >> 1;
+      if (list[mid].startFrame <= frame) { last = mid; lo = mid + 1; } else hi = mid - 1;
+    }
+    const out = [];
+    for (let i = last; i >= 0 && last - i < 8; i--) if (list[i].endFrame >= frame) out.unshift(list[i]);
+    return out;
+  }
+
+  /** Where rig `id` has data at integer `frame`: {rig, index} from a decoded segment, else null. */
+  lookup(id, frame) {
+    for (const e of this.entriesAt(frame)) {
+      if (e.status !== 'ready') continue;
+      const rig = e.rigs.get(id);
+      if (rig && frame >= rig.startFrame && frame <= rig.endFrame) { e.lastUsed = performance.now(); return { rig, index: frame - rig.startFrame }; }
+    }
+    return null;
+  }
+
+  /** Every rig with data at integer `frame`: Map id -> {rig, index}. */
+  rigsAt(frame) {
+    const out = new Map();
+    for (const e of this.entriesAt(frame)) {
+      if (e.status !== 'ready') continue;
+      e.lastUsed = performance.now();
+      for (const [id, rig] of e.rigs) {
+        if (!out.has(id) && frame >= rig.startFrame && frame <= rig.endFrame) out.set(id, { rig, index: frame - rig.startFrame });
+      }
+    }
+    return out;
+  }
+
+  /** Ids of the rigs in any decoded segment. */
+  cachedRigIds() {
+    const ids = new Set();
+    for (const e of this.entries) if (e.status === 'ready') for (const id of e.rigs.keys()) ids.add(id);
+    return ids;
+  }
+
+  /** Is every segment that covers `frame` settled (decoded, failed or absent)? */
+  isSettled(frame) {
+    return this.entriesAt(frame).every((e) => e.status === 'ready' || e.status === 'error');
+  }
+
+  /** Resolves when the segments covering `frame` are settled (loads them first). */
+  async ensure(frame) {
+    this.update(frame);
+    while (!this._closed && !this.isSettled(frame)) {
+      await new Promise((resolve) => this.addEventListener('settled', resolve, { once: true }));
+      this.update(frame);
+    }
+  }
+
+  /** Prefetches around the playhead and evicts what is no longer needed. Call once per frame. */
+  update(frame) {
+    this._lastFrame = frame;
+    const from = frame - (this.live ? 0 : this.behindSeconds) * this.fps; // live never seeks back
+    const to = frame + this.aheadSeconds * this.fps;
+    const now = performance.now();
+    let loading = this.entries.filter((e) => e.status === 'loading').length;
+    for (const e of this._windowEntries(frame, from, to)) {
+      if (loading >= this.concurrency) break;
+      if (e.status !== 'idle' || e.retryAt > now) continue;
+      if (!this._makeRoom(from, to, frame, e)) break;
+      loading++;
+      this._load(e);
+    }
+    if (this.live) this._trimLiveEntries(from);
+  }
+
+  /** Stops polling and push, forgets cached segments. */
+  close() {
+    this._closed = true;
+    clearTimeout(this._pollTimer);
+    if (this._eventSource) this._eventSource.close();
+    for (const e of this.entries) { e.segment = null; e.rigs = new Map(); }
+    this.dispatchEvent(new Event('settled'));
+  }
+
+  // --- internals
+
+  // Entries intersecting [from, to], those around the playhead first.
+  _windowEntries(frame, from, to) {
+    return this.entries.filter((e) => e.endFrame >= from && e.startFrame <= to)
+      .sort((a, b) => distance(a, frame) - distance(b, frame));
+  }
+
+  // Keeps ready + loading below the cache bound before `candidate` loads: evicts the least
+  // recently used segment outside the window, else the decoded segment farthest from the playhead
+  // if it is farther than the candidate. False when everything cached is more needed.
+  _makeRoom(from, to, frame, candidate) {
+    const held = this.entries.filter((e) => e.status === 'ready' || e.status === 'loading');
+    if (held.length < this.maxCachedSegments) return true;
+    const ready = held.filter((e) => e.status === 'ready');
+    const outside = ready.filter((e) => e.endFrame < from || e.startFrame > to).sort((a, b) => a.lastUsed - b.lastUsed);
+    let victim = outside[0];
+    if (!victim) {
+      const farthest = ready.sort((a, b) => distance(b, frame) - distance(a, frame))[0];
+      if (farthest && distance(farthest, frame) > distance(candidate, frame)) victim = farthest;
+    }
+    if (!victim) return false;
+    this._evict(victim);
+    return true;
+  }
+
+  _evict(entry) {
+    entry.status = 'idle';
+    entry.segment = null;
+    entry.rigs = new Map();
+    this.dispatchEvent(new CustomEvent('evicted', { detail: { url: entry.url } }));
+    this.dispatchEvent(new Event('buffered'));
+  }
+
+  async _load(entry) {
+    entry.status = 'loading';
+    try {
+      const segment = await this.loader.loadAsync(entry.url, (event) => {
+        this.dispatchEvent(new CustomEvent('progress', { detail: { url: entry.url, loaded: event.loaded, total: event.total } }));
+      });
+      if (this._closed) return;
+      this._setReady(entry, segment);
+    } catch (err) {
+      if (this._closed) return;
+      const late = this.live && /^HTTP_404$/.test(err.code) && entry.retries < this.liveRetries;
+      if (late) {                           // announced before it was uploaded: try again soon
+        entry.retries++;
+        entry.status = 'idle';
+        entry.retryAt = performance.now() + 500 * entry.retries;
+        setTimeout(() => { if (!this._closed) this.update(this._lastFrame); }, 500 * entry.retries + 10);
+      } else {
+        entry.status = 'error';
+        entry.error = err;
+        this.dispatchEvent(new CustomEvent('segmenterror', { detail: { url: entry.url, startFrame: entry.startFrame, endFrame: entry.endFrame, error: err } }));
+      }
+    }
+    this.dispatchEvent(new Event('settled'));
+  }
+
+  _setReady(entry, segment) {
+    entry.status = 'ready';
+    entry.segment = segment;
+    entry.rigs = new Map();
+    for (const rig of segment.rigs) if (!entry.rigs.has(rig.id)) entry.rigs.set(rig.id, rig);
+    entry.lastUsed = performance.now();
+    if (!this._fpsFromManifest && segment.fps > 0) this.fps = segment.fps;
+    this.dispatchEvent(new CustomEvent('segmentloaded', { detail: { url: entry.url, segment } }));
+    this.dispatchEvent(new Event('buffered'));
+  }
+
+  _addEntry({ url, startFrame, endFrame }) {
+    let entry = this._byUrl.get(url);
+    if (entry) return entry;
+    entry = { url, startFrame, endFrame, status: 'idle', segment: null, rigs: new Map(), error: null, lastUsed: 0, retries: 0, retryAt: 0 };
+    this._byUrl.set(url, entry);
+    const list = this.entries;
+    let i = list.length;
+    while (i > 0 && list[i - 1].startFrame > startFrame) i--;  // manifests arrive sorted: O(1)
+    list.splice(i, 0, entry);
+    return entry;
+  }
+
+  _applyManifest(m, first) {
+    const before = this.endFrame;
+    this.type = m.type;
+    this.endList = m.endList;
+    this.live = m.live;
+    if (m.fps) { this.fps = m.fps; this._fpsFromManifest = true; }
+    if (m.targetLatency) this.targetLatency = m.targetLatency;
+    if (m.push) this.pushUrl = m.push;
+    for (const s of m.segments) this._addEntry(s);
+    for (const p of m.problems) {
+      this.dispatchEvent(new CustomEvent('manifesterror', { detail: { error: new ManifestError(p.path, p.message) } }));
+    }
+    if (first || this.endFrame !== before) {
+      this.liveEdgeTime = performance.now();
+      this.dispatchEvent(new Event('liveedge'));
+      this.dispatchEvent(new Event('buffered'));
+    }
+  }
+
+  _startLive() {
+    const segmentSeconds = this.entries.length ? (this.entries[this.entries.length - 1].endFrame - this.entries[this.entries.length - 1].startFrame + 1) / this.fps : 1;
+    const poll = (this.pollSeconds ?? Math.min(2, Math.max(0.25, segmentSeconds / 2))) * 1000;
+    const tick = async () => {
+      await this.refresh();
+      if (!this._closed && this.live) this._pollTimer = setTimeout(tick, poll);
+    };
+    this._pollTimer = setTimeout(tick, poll);
+    if (this.usePush && this.pushUrl && typeof EventSource !== 'undefined') {
+      this._eventSource = new EventSource(this.pushUrl);
+      this._eventSource.addEventListener('segment', () => this.refresh());
+      this.pushConnected = false;
+      this._eventSource.onopen = () => { this.pushConnected = true; };
+      this._eventSource.onerror = () => { this.pushConnected = false; };
+    }
+  }
+
+  /** Re-reads a live manifest (called by polling and push). */
+  async refresh() {
+    if (this._closed || this._refreshing) return;
+    this._refreshing = true;
+    try {
+      const bytes = await fetchBytes(this.url, { cache: 'no-store' });
+      const json = sniffManifest(bytes);
+      if (!json) throw new ManifestError('$', 'live manifest is no longer a manifest');
+      this._applyManifest(parseManifest(json, this.url), false);
+      if (!this.live) {
+        clearTimeout(this._pollTimer);
+        if (this._eventSource) this._eventSource.close();
+        this.dispatchEvent(new Event('ended'));
+      }
+    } catch (err) {
+      this.dispatchEvent(new CustomEvent('manifesterror', { detail: { error: err } }));
+    } finally {
+      this._refreshing = false;
+    }
+    this.update(this._lastFrame);
+  }
+
+  // A live session must not grow without bound: forget entries far behind the playhead.
+  _trimLiveEntries(from) {
+    let drop = 0;
+    while (this.entries.length - drop > MAX_LIVE_ENTRIES && this.entries[drop].endFrame < from) drop++;
+    if (!drop) return;
+    for (const e of this.entries.splice(0, drop)) this._byUrl.delete(e.url);
+  }
+}
+
+// How far a segment is from the playhead, for load order and eviction: frames behind count
+// four times (playback moves forward; behind is only kept for small backward seeks).
+function distance(entry, frame) {
+  if (frame < entry.startFrame) return entry.startFrame - frame + 0.5;
+  if (frame > entry.endFrame) return 4 * (frame - entry.endFrame) + 1;
+  return 0;
+}
+
+async function fetchBytes(url, init) {
+  let response;
+  try {
+    response = await fetch(url, init);
+  } catch (err) {
+    throw new RigLoadError({ message: `cannot fetch ${url}: ${err.message}`, code: 'NETWORK', url });
+  }
+  if (!response.ok) throw new RigLoadError({ message: `HTTP ${response.status} for ${url}`, code: `HTTP_${response.status}`, url });
+  const length = Number(response.headers.get('content-length') || 0);
+  if (length > MAX_SOURCE_BYTES) throw new RigLoadError({ message: `${url} is larger than ${MAX_SOURCE_BYTES} bytes`, code: 'TOO_LARGE', url });
+  return new Uint8Array(await response.arrayBuffer());
+}
+
+// A manifest is small JSON with a "segments" array and no "rigs": parse only candidates.
+function sniffManifest(bytes) {
+  if (bytes.length > 16 * 1024 * 1024) return null;
+  const text = new TextDecoder().decode(bytes);
+  if (!text.includes('"segments"')) return null;
+  let json;
+  try { json = JSON.parse(text); } catch { return null; }
+  return looksLikeManifest(json) ? json : null;
+}
