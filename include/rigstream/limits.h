@@ -16,6 +16,7 @@ struct Limits {
   uint32_t max_joints = 1024;                     // numRot, numOff, numLen each
   uint64_t max_values_per_field = 64ull << 20;    // decoded floats in one field
   uint64_t max_total_values = 128ull << 20;       // decoded floats in one segment (512 MiB)
+  uint32_t max_json_depth = 64;                   // nesting of objects/arrays (root object = 1)
 };
 
 }  // namespace rigstream

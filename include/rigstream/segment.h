@@ -44,7 +44,11 @@ struct Rig {
   FieldRange fields[kFieldCount];
   FieldInfo info[kFieldCount];
 
-  uint64_t frame_count() const { return static_cast<uint64_t>(endFrame - startFrame) + 1; }
+  // Unsigned arithmetic: exact for every range decode_segment accepts, even one spanning most of
+  // the int64 range (a signed difference would overflow).
+  uint64_t frame_count() const {
+    return static_cast<uint64_t>(endFrame) - static_cast<uint64_t>(startFrame) + 1;
+  }
   const FieldRange& field(Field f) const { return fields[static_cast<int>(f)]; }
 };
 

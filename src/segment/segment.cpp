@@ -1,0 +1,359 @@
+// decode_segment (include/rigstream/segment.h): JSON pass, cross-key rules, then zfp decoding
+// into one arena. The order of checks, and so which error a bad document reports, is documented
+// in docs/format.md.
+#include "rigstream/segment.h"
+
+#include <cstdarg>
+#include <cstdint>
+#include <cstdio>
+#include <unordered_set>
+
+#include "rigstream/base64.h"
+#include "segment/json_walk.h"
+#include "segment/raw_segment.h"
+
+namespace rigstream {
+namespace {
+
+namespace od = simdjson::ondemand;
+using detail::RawRig;
+using detail::RawSegment;
+
+bool failed(const Error& e) { return e.code != ErrorCode::ok; }
+
+std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)));
+std::string format(const char* pattern, ...) {
+  char buffer[256];
+  va_list args;
+  va_start(args, pattern);
+  std::vsnprintf(buffer, sizeof buffer, pattern, args);
+  va_end(args);
+  return buffer;
+}
+
+using ull = unsigned long long;
+using ll = long long;
+
+// "0.3." followed by one or more decimal digits and nothing else.
+bool is_supported_version(std::string_view version) {
+  constexpr std::string_view prefix = "0.3.";
+  if (version.size() <= prefix.size() || version.substr(0, prefix.size()) != prefix) return false;
+  for (char c : version.substr(prefix.size()))
+    if (c < '0' || c > '9') return false;
+  return true;
+}
+
+Error check_version(const RawSegment& raw, const DecodeOptions& options) {
+  if (!raw.has_version) return make_error(ErrorCode::missing_key, "version", "is required");
+  if (options.strict_version && !is_supported_version(raw.version))
+    return make_error(ErrorCode::unsupported_version, "version",
+                      "\"" + std::string(raw.version) +
+                          "\" is not supported; this decoder reads versions 0.3.x");
+  return {};
+}
+
+// Checks the header keys and returns the segment's frame count in `frames`.
+Error check_header(const RawSegment& raw, const Limits& limits, uint64_t& frames) {
+  if (!raw.has_header) return make_error(ErrorCode::missing_key, "header", "is required");
+  if (!raw.start_frame.present)
+    return make_error(ErrorCode::missing_key, "header.startFrame", "is required");
+  if (!raw.end_frame.present)
+    return make_error(ErrorCode::missing_key, "header.endFrame", "is required");
+  if (!raw.has_fps) return make_error(ErrorCode::missing_key, "header.fps", "is required");
+  const int64_t start = raw.start_frame.value, end = raw.end_frame.value;
+  if (end < start)
+    return make_error(ErrorCode::bad_frame_range, "header.endFrame",
+                      format("%lld is before startFrame %lld", static_cast<ll>(end),
+                             static_cast<ll>(start)));
+  // end >= start, so the unsigned difference is exact; frames = span + 1 without overflow.
+  const uint64_t span = static_cast<uint64_t>(end) - static_cast<uint64_t>(start);
+  if (span >= limits.max_frames)
+    return make_error(ErrorCode::limit_exceeded, "header.endFrame",
+                      format("the segment spans %llu frames, more than the limit of %llu",
+                             span == UINT64_MAX ? static_cast<ull>(span) : static_cast<ull>(span + 1),
+                             static_cast<ull>(limits.max_frames)));
+  frames = span + 1;
+  if (!raw.has_rigs) return make_error(ErrorCode::missing_key, "rigs", "is required");
+  return {};
+}
+
+// The most floats an arena may hold so that its size in bytes fits size_t with room to spare.
+constexpr uint64_t kMaxArenaValues = static_cast<uint64_t>(SIZE_MAX / sizeof(float) / 2);
+
+// One field of one rig after its zfp header has been read and matched, ready to decode.
+struct PlannedField {
+  std::vector<uint8_t> bytes;
+  zfp::Header header;
+  std::string path;
+};
+
+struct Plan {
+  std::vector<PlannedField> fields;
+  uint64_t total_values = 0;
+};
+
+std::string rig_path(size_t index) { return format("rigs[%zu]", index); }
+
+Error check_rig_range(const RawRig& raw, const std::string& path, const Segment& seg, Rig& rig) {
+  rig.startFrame = raw.start_frame.present ? raw.start_frame.value : seg.startFrame;
+  rig.endFrame = raw.end_frame.present ? raw.end_frame.value : seg.endFrame;
+  if (rig.endFrame < rig.startFrame)
+    return make_error(ErrorCode::bad_frame_range, path + ".endFrame",
+                      format("%lld is before the rig's startFrame %lld",
+                             static_cast<ll>(rig.endFrame), static_cast<ll>(rig.startFrame)));
+  if (rig.startFrame < seg.startFrame)
+    return make_error(ErrorCode::bad_frame_range, path + ".startFrame",
+                      format("%lld is before the header's startFrame %lld",
+                             static_cast<ll>(rig.startFrame), static_cast<ll>(seg.startFrame)));
+  if (rig.endFrame > seg.endFrame)
+    return make_error(ErrorCode::bad_frame_range, path + ".endFrame",
+                      format("%lld is after the header's endFrame %lld",
+                             static_cast<ll>(rig.endFrame), static_cast<ll>(seg.endFrame)));
+  return {};
+}
+
+// How many values a field must hold, and that product in words ("26 frames x 20 rotations x 4").
+struct Expected {
+  uint64_t count = 0;
+  bool overflow = false;
+  std::string why;
+};
+
+Expected expected_values(Field field, const Rig& rig) {
+  const uint64_t frames = rig.frame_count();
+  Expected e;
+  uint64_t per_frame = 0;
+  switch (field) {
+    case Field::loc:
+      per_frame = 3;
+      e.why = format("%llu frames x 3", static_cast<ull>(frames));
+      break;
+    case Field::boneRot:
+      per_frame = uint64_t{rig.numRot} * 4;
+      e.why = format("%llu frames x %u rotations x 4", static_cast<ull>(frames), rig.numRot);
+      break;
+    case Field::boneOff:
+      per_frame = uint64_t{rig.numOff} * 3;
+      e.why = format("%llu frames x %u offsets x 3", static_cast<ull>(frames), rig.numOff);
+      break;
+    case Field::boneLen:
+      e.count = rig.numLen;
+      e.why = format("numLen %u", rig.numLen);
+      return e;
+  }
+  e.overflow = __builtin_mul_overflow(frames, per_frame, &e.count);
+  return e;
+}
+
+Error check_limits(const Expected& expected, const std::string& path, const Limits& limits,
+                   uint64_t total_before) {
+  if (expected.overflow || expected.count > limits.max_values_per_field)
+    return make_error(ErrorCode::limit_exceeded, path,
+                      format("needs %s values, more than the limit of %llu per field",
+                             expected.why.c_str(), static_cast<ull>(limits.max_values_per_field)));
+  if (expected.count > limits.max_total_values - total_before ||
+      total_before > limits.max_total_values)
+    return make_error(ErrorCode::limit_exceeded, path,
+                      format("brings the segment above the limit of %llu decoded values",
+                             static_cast<ull>(limits.max_total_values)));
+  // Limits may be raised beyond what a 32-bit (WASM) size_t can index.
+  if (expected.count > kMaxArenaValues - total_before)
+    return make_error(ErrorCode::out_of_memory, path,
+                      "brings the segment above the memory this platform can address");
+  return {};
+}
+
+const char* required_because(Field field) {
+  switch (field) {
+    case Field::boneRot: return "is required because numRot is not 0";
+    case Field::boneOff: return "is required because numOff is not 0";
+    case Field::boneLen: return "is required because numLen is not 0";
+    default: return "is required";
+  }
+}
+
+std::string shape_text(const zfp::Header& header) {
+  std::string text;
+  for (uint32_t d = 0; d < header.dims; ++d) {
+    if (d) text += 'x';
+    text += std::to_string(header.size[d]);
+  }
+  if (header.dims > 1) text += " = " + std::to_string(header.value_count());
+  return text;
+}
+
+Error with_path(Error error, const std::string& path) {
+  error.path = path;
+  return error;
+}
+
+// Reads the zfp header of a decoded payload, or builds one from the JSON parameters when the
+// stream has none (header-less extension).
+Error read_field_header(const PlannedField& field, const detail::ZfpSpec& spec,
+                        const Expected& expected, const Limits& limits, zfp::Header& header) {
+  Result<zfp::Header> read =
+      zfp::read_header(field.bytes.data(), field.bytes.size(), limits.max_values_per_field);
+  if (read.ok()) {
+    header = read.value();
+    return {};
+  }
+  if (read.error().code != ErrorCode::zfp_bad_magic || !spec.present)
+    return with_path(read.error(), field.path);
+  header = zfp::headerless(spec.type, expected.count, spec.params);
+  return {};
+}
+
+Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, const std::string& base,
+                 const Limits& limits, Rig& rig, Plan& plan) {
+  const int f = static_cast<int>(field);
+  const detail::RawField& text = raw.fields[f];
+  const std::string path =
+      base + "." + (text.present ? std::string(text.key) : std::string(field_name(field)));
+  const Expected expected = expected_values(field, rig);
+  if (Error e = check_limits(expected, path, limits, plan.total_values); failed(e)) return e;
+  const bool empty = !text.present || text.text.empty();
+  if (empty && expected.count == 0) return {};  // absent (an empty string counts as absent)
+  if (!text.present) return make_error(ErrorCode::missing_key, path, required_because(field));
+
+  PlannedField planned;
+  planned.path = path;
+  if (Error e = base64::decode(text.text.data(), text.text.size(), planned.bytes); failed(e))
+    return with_path(e, path);
+  const detail::ZfpSpec& spec = raw.zfp.present ? raw.zfp : seg_raw.zfp;
+  if (Error e = read_field_header(planned, spec, expected, limits, planned.header); failed(e))
+    return e;
+  if (planned.header.value_count() != expected.count)
+    return make_error(ErrorCode::count_mismatch, path,
+                      format("expected %llu values (%s), the zfp stream holds %s",
+                             static_cast<ull>(expected.count), expected.why.c_str(),
+                             shape_text(planned.header).c_str()));
+  rig.fields[f] = FieldRange{plan.total_values, expected.count};
+  rig.info[f].present = true;
+  rig.info[f].compressed_bytes = planned.bytes.size();
+  rig.info[f].header = planned.header;
+  plan.total_values += expected.count;
+  plan.fields.push_back(std::move(planned));
+  return {};
+}
+
+Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, size_t index, const Limits& limits,
+               Segment& seg, std::unordered_set<std::string_view>& ids, Plan& plan) {
+  const std::string path = rig_path(index);
+  if (!raw.has_id) return make_error(ErrorCode::missing_key, path + ".id", "is required");
+  if (!ids.insert(raw.id).second)
+    return make_error(ErrorCode::bad_value, path + ".id",
+                      "\"" + std::string(raw.id) + "\" is already the id of an earlier rig");
+  Rig rig;
+  rig.id.assign(raw.id);
+  rig.type.assign(raw.type);
+  rig.name.assign(raw.name);
+  rig.numRot = raw.counts[0];
+  rig.numOff = raw.counts[1];
+  rig.numLen = raw.counts[2];
+  if (Error e = check_rig_range(raw, path, seg, rig); failed(e)) return e;
+  for (int f = 0; f < kFieldCount; ++f)
+    if (Error e = plan_field(static_cast<Field>(f), raw, seg_raw, path, limits, rig, plan);
+        failed(e))
+      return e;
+  seg.rigs.push_back(std::move(rig));
+  return {};
+}
+
+Error decode_planned(const Plan& plan, Segment& seg) {
+  seg.arena.resize(static_cast<size_t>(plan.total_values));  // <= kMaxArenaValues
+  uint64_t offset = 0;
+  for (const PlannedField& field : plan.fields) {
+    const uint64_t count = field.header.value_count();
+    if (Error e = zfp::decode_to_float(field.bytes.data(), field.bytes.size(), field.header,
+                                       seg.arena.data() + offset, count);
+        failed(e))
+      return with_path(e, field.path);
+    offset += count;
+  }
+  return {};
+}
+
+Error build_segment(const RawSegment& raw, const DecodeOptions& options, Segment& seg) {
+  uint64_t frames = 0;
+  if (Error e = check_version(raw, options); failed(e)) return e;
+  if (Error e = check_header(raw, options.limits, frames); failed(e)) return e;
+  seg.version.assign(raw.version);
+  seg.startFrame = raw.start_frame.value;
+  seg.endFrame = raw.end_frame.value;
+  seg.fps = raw.fps;
+  seg.rigs.reserve(raw.rigs.size());  // already bounded by Limits::max_rigs
+  std::unordered_set<std::string_view> ids;
+  Plan plan;
+  for (size_t i = 0; i < raw.rigs.size(); ++i)
+    if (Error e = plan_rig(raw.rigs[i], raw, i, options.limits, seg, ids, plan); failed(e))
+      return e;
+  return decode_planned(plan, seg);
+}
+
+// Appends where the parser stood ("at byte 120") to a json_syntax error.
+Error with_offset(Error error, od::document& doc, const simdjson::padded_string& input) {
+  if (error.code != ErrorCode::json_syntax) return error;
+  const char* where = nullptr;
+  size_t offset = input.size();
+  if (!doc.current_location().get(where) && where >= input.data() &&
+      where <= input.data() + input.size())
+    offset = static_cast<size_t>(where - input.data());
+  error.message += format(" at byte %zu", offset);
+  return error;
+}
+
+// A document can fail a key rule (wrong type, bad value) before the walk reaches a syntax error
+// further on. Malformed JSON must always report json_syntax, so on such a failure the whole
+// document is validated again from the start.
+Error prefer_syntax_error(od::parser& parser, const simdjson::padded_string& input, Error error,
+                          const Limits& limits) {
+  od::document doc;
+  if (auto code = parser.iterate(input).get(doc)) return json::syntax_error(json::root_path(), code);
+  Error syntax = json::validate_document(doc, std::string_view(input.data(), input.size()),
+                                        limits.max_json_depth);
+  return failed(syntax) ? with_offset(std::move(syntax), doc, input) : error;
+}
+
+Error iterate_error(simdjson::error_code code) {
+  if (code == simdjson::CAPACITY)
+    return make_error(ErrorCode::input_too_large, "", "the input is too large for the JSON parser");
+  if (code == simdjson::MEMALLOC)
+    return make_error(ErrorCode::out_of_memory, "", "the JSON parser could not allocate memory");
+  return json::syntax_error(json::root_path(), code);
+}
+
+}  // namespace
+
+const char* field_name(Field field) noexcept {
+  switch (field) {
+    case Field::loc: return "loc";
+    case Field::boneRot: return "boneRot";
+    case Field::boneOff: return "boneOff";
+    case Field::boneLen: return "boneLen";
+  }
+  return "unknown";
+}
+
+Result<Segment> decode_segment(const uint8_t* json, size_t size, const DecodeOptions& options) {
+  if (json == nullptr && size != 0)
+    return make_error(ErrorCode::invalid_argument, "", "null input with a non-zero size");
+  if (size > options.limits.max_input_bytes)
+    return make_error(ErrorCode::input_too_large, "",
+                      format("the input has %zu bytes, more than the limit of %llu", size,
+                             static_cast<ull>(options.limits.max_input_bytes)));
+  // simdjson reads a few bytes past the end; the caller's buffer need not have them.
+  const simdjson::padded_string input(reinterpret_cast<const char*>(json), size);
+  od::parser parser;
+  od::document doc;
+  if (auto code = parser.iterate(input).get(doc)) return iterate_error(code);
+  RawSegment raw;
+  if (Error e = detail::parse_raw_segment(doc, options, raw); failed(e)) {
+    if (e.code == ErrorCode::json_syntax) return with_offset(std::move(e), doc, input);
+    return prefer_syntax_error(parser, input, std::move(e), options.limits);
+  }
+  Segment seg;
+  if (Error e = build_segment(raw, options, seg); failed(e)) return e;
+  return seg;
+}
+
+}  // namespace rigstream
