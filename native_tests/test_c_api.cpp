@@ -331,17 +331,24 @@ TEST_CASE("c_api: segments outlive their decoder; decode/free cycles leave the h
 
   Decoder decoder;
   rs_segment* segment = nullptr;
-  REQUIRE(decode(decoder.handle, text, &segment) == RS_OK);
-  rs_segment_free(segment);
+  // Warm up first: glibc moves its mmap threshold after the first large free, so early cycles
+  // may shift memory between mmapped and heap chunks without any leak.
+  for (int i = 0; i < 20; ++i) {
+    REQUIRE(decode(decoder.handle, text, &segment) == RS_OK);
+    rs_segment_free(segment);
+  }
   const double heap = rs_heap_used();
 #if defined(__GLIBC__) && !defined(RS_TEST_SANITIZED)
   CHECK(heap > 0);  // sanitizers replace malloc, and mallinfo2 with it
 #endif
-  for (int i = 0; i < 500; ++i) {
+  constexpr int kCycles = 5000;
+  for (int i = 0; i < kCycles; ++i) {
     REQUIRE(decode(decoder.handle, text, &segment) == RS_OK);
     rs_segment_free(segment);
   }
-  CHECK(rs_heap_used() == heap);
+  // Any leaked allocation costs at least 16 bytes a cycle (80 KB here); allocator noise stays
+  // well below that.
+  CHECK(rs_heap_used() - heap < 16.0 * kCycles);
 }
 
 TEST_CASE("c_api: rs_rig_pose samples and runs forward kinematics of rigstream/pose.h", "[c_api]") {

@@ -1,0 +1,294 @@
+// rigstream_bench — decode throughput of rigstream's own zfp decoder against libzfp on the same
+// streams, and of the whole segment decoder (JSON + base64 + zfp). Not a test: it prints a table.
+//
+// Data: a match-like segment of 20-joint rigs whose quaternions are sums of sines, normalised,
+// and whose root locations follow smooth paths; each field is a 2D float32 zfp stream
+// (components x frames). Each timing is the best of --runs runs; a run repeats its work until it
+// lasts at least --min-ms milliseconds.
+#include <zfp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "encoder.h"
+#include "rigstream/segment.h"
+#include "rigstream/zfp_decoder.h"
+
+namespace {
+
+using rigstream::tools::RawRig;
+using rigstream::tools::RawSegment;
+using rigstream::tools::ZfpSettings;
+
+struct Options {
+  int rigs = 23;
+  int frames = 300;
+  int runs = 7;
+  double min_ms = 100;
+};
+
+// Smooth motion: per component a sum of three sines of random phase and frequency.
+std::vector<float> smooth_curves(std::mt19937& rng, int components, int frames, float scale) {
+  std::uniform_real_distribution<float> phase(0, 6.2832f), speed(0.01f, 0.15f);
+  std::vector<float> out(static_cast<size_t>(components) * frames);
+  for (int c = 0; c < components; ++c) {
+    const float p[3] = {phase(rng), phase(rng), phase(rng)};
+    const float w[3] = {speed(rng), 2.3f * speed(rng), 5.1f * speed(rng)};
+    for (int f = 0; f < frames; ++f) {
+      out[static_cast<size_t>(f) * components + c] =
+          scale * (std::sin(w[0] * f + p[0]) + 0.4f * std::sin(w[1] * f + p[1]) +
+                   0.1f * std::sin(w[2] * f + p[2]));
+    }
+  }
+  return out;
+}
+
+RawSegment make_match(const Options& options) {
+  std::mt19937 rng(2026);
+  RawSegment segment;
+  segment.startFrame = 1000;
+  segment.endFrame = 1000 + options.frames - 1;
+  for (int r = 0; r < options.rigs; ++r) {
+    RawRig rig;
+    rig.id = "player" + std::to_string(r);
+    rig.type = "humanoid";
+    rig.name = rig.id;
+    rig.numRot = 20;
+    rig.numOff = 4;
+    rig.numLen = 20;
+    rig.loc = smooth_curves(rng, 3, options.frames, 20);
+    rig.boneRot = smooth_curves(rng, 80, options.frames, 1);
+    for (size_t q = 0; q + 3 < rig.boneRot.size(); q += 4) {  // unit quaternions
+      float* v = &rig.boneRot[q];
+      const float norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+      for (int k = 0; k < 4; ++k) v[k] /= norm > 0 ? norm : 1;
+    }
+    rig.boneOff = smooth_curves(rng, 12, options.frames, 0.15f);
+    rig.boneLen = smooth_curves(rng, 20, 1, 0.3f);
+    for (float& len : rig.boneLen) len = 0.35f + 0.1f * len;
+    segment.rigs.push_back(std::move(rig));
+  }
+  return segment;
+}
+
+struct Stream {
+  std::vector<uint8_t> bytes;
+  uint64_t values = 0;
+};
+
+// Every per-frame field of the match as a 2D stream (boneLen, one value per joint, is 1D).
+std::vector<Stream> compress_match(const RawSegment& segment, ZfpSettings settings) {
+  settings.layout = rigstream::tools::Layout::frames_2d;
+  std::vector<Stream> streams;
+  auto add = [&](const std::vector<float>& values, uint64_t components, uint64_t frames) {
+    streams.push_back({rigstream::tools::compress_field(values.data(), values.size(), components,
+                                                        frames, settings),
+                       values.size()});
+  };
+  const uint64_t frames = static_cast<uint64_t>(segment.endFrame - segment.startFrame + 1);
+  for (const RawRig& rig : segment.rigs) {
+    add(rig.loc, 3, frames);
+    add(rig.boneRot, 80, frames);
+    add(rig.boneOff, 12, frames);
+    add(rig.boneLen, 20, 1);
+  }
+  return streams;
+}
+
+// Seconds of one pass of `pass`, over a run of at least min_ms.
+template <class Pass>
+double run_seconds(const Options& options, Pass&& pass) {
+  using clock = std::chrono::steady_clock;
+  int passes = 0;
+  const auto start = clock::now();
+  double elapsed = 0;
+  do {
+    pass();
+    ++passes;
+    elapsed = std::chrono::duration<double>(clock::now() - start).count();
+  } while (elapsed * 1000 < options.min_ms);
+  return elapsed / passes;
+}
+
+// Best seconds per pass of each of two passes; their runs alternate so that a change of machine
+// load between runs hits both alike.
+template <class PassA, class PassB>
+void best_seconds_pair(const Options& options, PassA&& a, PassB&& b, double& best_a, double& best_b) {
+  best_a = best_b = 1e300;
+  for (int run = 0; run < options.runs; ++run) {
+    best_a = std::min(best_a, run_seconds(options, a));
+    best_b = std::min(best_b, run_seconds(options, b));
+  }
+}
+
+template <class Pass>
+double best_seconds(const Options& options, Pass&& pass) {
+  double best = 1e300;
+  for (int run = 0; run < options.runs; ++run) best = std::min(best, run_seconds(options, pass));
+  return best;
+}
+
+bool ours_decode(const std::vector<Stream>& streams, std::vector<std::vector<float>>& out) {
+  for (size_t i = 0; i < streams.size(); ++i) {
+    const Stream& s = streams[i];
+    auto header = rigstream::zfp::read_header(s.bytes.data(), s.bytes.size(), s.values);
+    if (!header) return false;
+    const rigstream::Error error = rigstream::zfp::decode_to_float(
+        s.bytes.data(), s.bytes.size(), header.value(), out[i].data(), out[i].size());
+    if (error.code != rigstream::ErrorCode::ok) return false;
+  }
+  return true;
+}
+
+bool libzfp_decode(std::vector<Stream>& streams, std::vector<std::vector<float>>& out) {
+  bool ok = true;
+  zfp_stream* zfp = zfp_stream_open(nullptr);
+  zfp_field* field = zfp_field_alloc();
+  for (size_t i = 0; i < streams.size(); ++i) {
+    bitstream* bits = stream_open(streams[i].bytes.data(), streams[i].bytes.size());
+    zfp_stream_set_bit_stream(zfp, bits);
+    zfp_stream_rewind(zfp);
+    ok = ok && zfp_read_header(zfp, field, ZFP_HEADER_FULL) != 0;
+    zfp_field_set_pointer(field, out[i].data());
+    ok = ok && zfp_decompress(zfp, field) != 0;
+    stream_close(bits);
+  }
+  zfp_field_free(field);
+  zfp_stream_close(zfp);
+  return ok;
+}
+
+struct Row {
+  std::string name;
+  uint64_t values = 0, compressed = 0;
+  double ours = 0, libzfp = 0;  // seconds per pass
+  bool identical = false;
+};
+
+Row bench_streams(const Options& options, const std::string& name, const RawSegment& match,
+                  const ZfpSettings& settings) {
+  std::vector<Stream> streams = compress_match(match, settings);
+  std::vector<std::vector<float>> ours(streams.size()), theirs(streams.size());
+  Row row;
+  row.name = name;
+  for (size_t i = 0; i < streams.size(); ++i) {
+    ours[i].resize(streams[i].values);
+    theirs[i].resize(streams[i].values);
+    row.values += streams[i].values;
+    row.compressed += streams[i].bytes.size();
+  }
+  const bool decoded = ours_decode(streams, ours) && libzfp_decode(streams, theirs);
+  row.identical = decoded;
+  for (size_t i = 0; decoded && i < streams.size(); ++i) {
+    row.identical = row.identical && std::memcmp(ours[i].data(), theirs[i].data(), 4 * ours[i].size()) == 0;
+  }
+  best_seconds_pair(options, [&] { ours_decode(streams, ours); },
+                    [&] { libzfp_decode(streams, theirs); }, row.ours, row.libzfp);
+  return row;
+}
+
+struct SegmentRow {
+  std::string name;
+  uint64_t values = 0, json_bytes = 0;
+  double seconds = 0;
+  bool ok = false;
+};
+
+SegmentRow bench_segment(const Options& options, const std::string& name, const RawSegment& match,
+                         ZfpSettings settings) {
+  settings.layout = rigstream::tools::Layout::frames_2d;
+  const std::string json = rigstream::tools::encode_segment(match, settings);
+  SegmentRow row;
+  row.name = name;
+  row.json_bytes = json.size();
+  const auto* bytes = reinterpret_cast<const uint8_t*>(json.data());
+  auto first = rigstream::decode_segment(bytes, json.size());
+  row.ok = first.ok();
+  if (!row.ok) {
+    std::fprintf(stderr, "rigstream_bench: %s\n", first.error().to_string().c_str());
+    return row;
+  }
+  row.values = first.value().arena.size();
+  row.seconds = best_seconds(options, [&] { (void)rigstream::decode_segment(bytes, json.size()); });
+  return row;
+}
+
+bool parse_args(int argc, char** argv, Options& options) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const char* value = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (arg == "--rigs" && value) options.rigs = std::atoi(argv[++i]);
+    else if (arg == "--frames" && value) options.frames = std::atoi(argv[++i]);
+    else if (arg == "--runs" && value) options.runs = std::atoi(argv[++i]);
+    else if (arg == "--min-ms" && value) options.min_ms = std::atof(argv[++i]);
+    else return false;
+  }
+  return options.rigs > 0 && options.frames > 1 && options.runs > 0 && options.min_ms >= 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  if (!parse_args(argc, argv, options)) {
+    std::fprintf(stderr, "usage: rigstream_bench [--rigs N] [--frames N] [--runs N] [--min-ms MS]\n");
+    return 2;
+  }
+  const RawSegment match = make_match(options);
+  std::printf("data: %d rigs x %d frames (20 joints: loc, boneRot, boneOff, boneLen), float32, "
+              "2D layout; best of %d runs\n\n", options.rigs, options.frames, options.runs);
+
+  struct Config { const char* name; ZfpSettings settings; };
+  std::vector<Config> configs(3);
+  configs[0].name = "accuracy 1e-4";
+  configs[0].settings.tolerance = 1e-4;
+  configs[1].name = "accuracy 1e-3";
+  configs[1].settings.tolerance = 1e-3;
+  configs[2].name = "rate 16";
+  configs[2].settings.mode = rigstream::tools::ZfpMode::rate;
+  configs[2].settings.rate = 16;
+
+  std::printf("zfp decode (%s)\n", "values/s and MB/s of float32 output");
+  std::printf("| %-14s | %9s | %6s | %13s | %9s | %13s | %11s | %12s | %9s |\n", "streams", "values",
+              "bits/v", "ours values/s", "ours MB/s", "libzfp vals/s", "libzfp MB/s", "ours/libzfp",
+              "identical");
+  std::printf("|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(16, '-').c_str(), std::string(11, '-').c_str(),
+              std::string(8, '-').c_str(), std::string(15, '-').c_str(), std::string(11, '-').c_str(),
+              std::string(15, '-').c_str(), std::string(13, '-').c_str(), std::string(14, '-').c_str(),
+              std::string(11, '-').c_str());
+  bool all_identical = true;
+  for (const Config& config : configs) {
+    const Row row = bench_streams(options, config.name, match, config.settings);
+    all_identical = all_identical && row.identical;
+    const double values = static_cast<double>(row.values);
+    std::printf("| %-14s | %9llu | %6.2f | %13.4g | %9.1f | %13.4g | %11.1f | %11.2fx | %9s |\n",
+                row.name.c_str(), static_cast<unsigned long long>(row.values),
+                8.0 * static_cast<double>(row.compressed) / values, values / row.ours,
+                4 * values / row.ours / 1e6, values / row.libzfp, 4 * values / row.libzfp / 1e6,
+                row.libzfp / row.ours, row.identical ? "yes" : "NO");
+  }
+
+  std::printf("\nend-to-end decode_segment (JSON + base64 + zfp)\n");
+  std::printf("| %-14s | %11s | %9s | %13s | %11s | %10s |\n", "segment", "JSON bytes", "values",
+              "values/s", "JSON MB/s", "segments/s");
+  std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(16, '-').c_str(), std::string(13, '-').c_str(),
+              std::string(11, '-').c_str(), std::string(15, '-').c_str(), std::string(13, '-').c_str(),
+              std::string(12, '-').c_str());
+  bool all_ok = true;
+  for (const Config& config : configs) {
+    const SegmentRow row = bench_segment(options, config.name, match, config.settings);
+    all_ok = all_ok && row.ok;
+    if (!row.ok) continue;
+    std::printf("| %-14s | %11llu | %9llu | %13.4g | %11.1f | %10.1f |\n", row.name.c_str(),
+                static_cast<unsigned long long>(row.json_bytes),
+                static_cast<unsigned long long>(row.values), row.values / row.seconds,
+                row.json_bytes / row.seconds / 1e6, 1.0 / row.seconds);
+  }
+  return all_identical && all_ok ? 0 : 1;
+}
