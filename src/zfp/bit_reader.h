@@ -8,6 +8,12 @@
 #include <cstdint>
 #include <cstring>
 
+#if defined(__GNUC__)
+#define RIGSTREAM_INLINE inline __attribute__((always_inline))
+#else
+#define RIGSTREAM_INLINE inline
+#endif
+
 namespace rigstream {
 namespace zfp {
 
@@ -20,7 +26,7 @@ class BitReader {
   bool past_end() const { return position() > size_bits(); }
   uint64_t size_bits() const { return static_cast<uint64_t>(size_) * 8; }
 
-  uint32_t read_bit() {
+  RIGSTREAM_INLINE uint32_t read_bit() {
     if (available_ == 0) refill();
     const uint32_t bit = static_cast<uint32_t>(buffer_ & 1u);
     buffer_ >>= 1;
@@ -29,7 +35,7 @@ class BitReader {
   }
 
   // Reads n <= 64 bits; the first bit read is the least significant of the result.
-  uint64_t read_bits(uint32_t n) {
+  RIGSTREAM_INLINE uint64_t read_bits(uint32_t n) {
     if (n <= available_) {
       if (n == 0) return 0;
       const uint64_t value = buffer_ & low_mask(n);
@@ -67,11 +73,11 @@ class BitReader {
   // at a time instead of bit by bit.
   uint32_t available() const { return available_; }
   uint64_t peek_buffer() const { return buffer_; }
-  void consume(uint32_t n) {  // n <= available()
+  RIGSTREAM_INLINE void consume(uint32_t n) {  // n <= available()
     buffer_ = n == 64 ? 0 : buffer_ >> n;
     available_ -= n;
   }
-  void refill() {
+  RIGSTREAM_INLINE void refill() {
     const uint64_t offset = consumed_words_ * 8;
     ++consumed_words_;
     available_ = 64;

@@ -38,7 +38,7 @@ struct Traits<double> {
 // when the last coefficient or the bit budget is reached (the one is then implied, as in zfp).
 // Returns the coefficient the run stops at; `bits` is the budget left.
 template <uint32_t Size>
-inline uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bits) {
+RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bits) {
   for (;;) {
     const uint32_t limit = (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
     if (limit == 0) return n;
@@ -63,20 +63,83 @@ inline uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bits) {
   }
 }
 
+// Bit b of an index moved to bit 8b: spreads 8 coefficients' bits of one plane into byte lanes.
+struct ByteLaneTable {
+  uint64_t value[256];
+  constexpr ByteLaneTable() : value() {
+    for (uint32_t i = 0; i < 256; ++i)
+      for (uint32_t b = 0; b < 8; ++b)
+        if (i & (1u << b)) value[i] |= uint64_t{1} << (8 * b);
+  }
+};
+constexpr ByteLaneTable kByteLanes{};
+
+// Adds the planes collected in byte lanes (the lowest of them is plane k) to the coefficients
+// and clears the lanes.
+template <class UInt, uint32_t Size>
+RIGSTREAM_INLINE void flush_lanes(uint64_t* lanes, uint32_t k, UInt* data) {
+  for (uint32_t i = 0; i < Size; ++i) {
+    const uint64_t byte = (lanes[i / 8] >> (8 * (i % 8))) & 0xff;
+    data[i] |= static_cast<UInt>(static_cast<UInt>(byte) << k);
+  }
+  for (uint32_t j = 0; j < (Size + 7) / 8; ++j) lanes[j] = 0;
+}
+
 // Decodes up to `maxbits` bits of bit planes (most significant first, at most `maxprec` of them)
 // of `Size` unsigned coefficients. Returns the bits consumed. Plane k holds bit k of every
 // coefficient: first the bits of the n coefficients already known to be significant, verbatim,
 // then a unary run-length code for where the next significant coefficients are.
+//
+// Blocks of up to 64 coefficients collect each plane as a mask and transpose eight planes at a
+// time through byte lanes, instead of adding every set bit to its coefficient one by one.
 template <class UInt, uint32_t Size>
-uint32_t decode_ints(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* data) {
+uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
+  static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
+  constexpr uint32_t kLanes = (Size + 7) / 8;
+  // A local copy keeps the reader in registers: stores through `data` could otherwise alias it.
+  BitReader in = stream;
+  const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
+  uint32_t bits = maxbits;
+  std::memset(data, 0, Size * sizeof(UInt));
+  uint64_t lanes[kLanes] = {};
+  uint32_t pending = 0;  // planes collected in `lanes`
+  uint32_t n = 0;
+  uint32_t k = intprec;
+  while (bits && k > kmin) {
+    --k;
+    const uint32_t m = n < bits ? n : bits;
+    bits -= m;
+    uint64_t x = in.read_bits(m);
+    while (n < Size && bits) {
+      --bits;
+      if (!in.read_bit()) break;
+      n = skip_zero_run<Size>(in, n, bits);
+      x |= uint64_t{1} << n;
+      ++n;
+    }
+    for (uint32_t j = 0; j < kLanes; ++j) lanes[j] = (lanes[j] << 1) | kByteLanes.value[(x >> (8 * j)) & 0xff];
+    if (++pending == 8) {
+      flush_lanes<UInt, Size>(lanes, k, data);
+      pending = 0;
+    }
+  }
+  if (pending) flush_lanes<UInt, Size>(lanes, k, data);
+  stream = in;
+  return maxbits - bits;
+}
+
+// The same for 4D blocks (256 coefficients), depositing each bit as it is read.
+template <class UInt, uint32_t Size>
+uint32_t decode_many_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
+  constexpr uint32_t intprec = 8 * sizeof(UInt);
+  BitReader in = stream;
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
   uint32_t bits = maxbits;
   std::memset(data, 0, Size * sizeof(UInt));
   uint32_t n = 0;
   for (uint32_t k = intprec; bits && k-- > kmin;) {
     const UInt plane_bit = static_cast<UInt>(UInt{1} << k);
-    // the first n bits of plane k, one per known-significant coefficient
     uint32_t m = n < bits ? n : bits;
     bits -= m;
     for (uint32_t i = 0; m;) {
@@ -86,8 +149,6 @@ uint32_t decode_ints(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* da
       for (; x; x &= x - 1) data[i + static_cast<uint32_t>(__builtin_ctzll(x))] += plane_bit;
       i += take;
     }
-    // unary run-length code of the rest of the plane: a group bit says "another one follows",
-    // then zeros count coefficients skipped before that one
     while (n < Size && bits) {
       --bits;
       if (!in.read_bit()) break;
@@ -96,7 +157,17 @@ uint32_t decode_ints(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* da
       ++n;
     }
   }
+  stream = in;
   return maxbits - bits;
+}
+
+template <class UInt, uint32_t Size>
+uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* data) {
+  if constexpr (Size <= 64) {
+    return decode_ints<UInt, Size>(in, maxbits, maxprec, data);
+  } else {
+    return decode_many_ints<UInt, Size>(in, maxbits, maxprec, data);
+  }
 }
 
 // Negabinary to two's complement.

@@ -104,7 +104,7 @@ class BlockDecoder {
   void decode_int_block(BitReader& in, int32_t minbits, uint32_t maxbits, uint32_t maxprec,
                         Int* iblock, bool reversible) {
     UInt ublock[kSize];
-    const int32_t bits = static_cast<int32_t>(decode_ints<UInt, kSize>(in, maxbits, maxprec, ublock));
+    const int32_t bits = static_cast<int32_t>(decode_coefficients<UInt, kSize>(in, maxbits, maxprec, ublock));
     if (bits < minbits) in.skip(static_cast<uint64_t>(minbits - bits));
     const auto& order = Order<Dims>::value;
     for (uint32_t i = 0; i < kSize; ++i) iblock[order[i]] = from_negabinary<Scalar>(ublock[i]);
