@@ -133,6 +133,27 @@ Error parse_zfp_key(int index, od::value& value, const Path& path, ZfpSpec& spec
   }
 }
 
+// Visits every member of `object` once: a known key (listed in `known`) goes to
+// on_key(index, key, value, path) and may appear only once; an unknown key's value is validated
+// as JSON at nesting `depth` and ignored.
+template <class OnKey>
+Error for_each_member(od::object& object, const Path& path, const char* const* known,
+                      uint32_t depth, uint32_t max_depth, OnKey&& on_key) {
+  uint32_t seen = 0;
+  for (auto result : object) {
+    std::string_view key;
+    od::field field;
+    if (Error e = next_field(std::move(result), path, key, field); failed(e)) return e;
+    const Path child = path.child(key);
+    const int index = key_index(key, known);
+    Error e = index < 0 ? json::validate_value(field.value(), child, depth, max_depth)
+                        : check_duplicate(index, seen, child);
+    if (!failed(e) && index >= 0) e = on_key(index, key, field.value(), child);
+    if (failed(e)) return e;
+  }
+  return {};
+}
+
 // `"zfp": {"type": "float"|"double", "mode": ..., "tolerance"|"precision"|"rate": ...}`;
 // "type" defaults to "float".
 Error parse_zfp_spec(od::value& value, const Path& path, uint32_t depth, uint32_t max_depth,
@@ -141,18 +162,11 @@ Error parse_zfp_spec(od::value& value, const Path& path, uint32_t depth, uint32_
   od::object object;
   if (Error e = json::get_object(value, path, object); failed(e)) return e;
   ZfpFields fields;
-  uint32_t seen = 0;
-  for (auto result : object) {
-    std::string_view key;
-    od::field field;
-    if (Error e = next_field(std::move(result), path, key, field); failed(e)) return e;
-    const Path child = path.child(key);
-    const int index = key_index(key, kKeys);
-    Error e = index < 0 ? json::validate_value(field.value(), child, depth + 1, max_depth)
-                        : check_duplicate(index, seen, child);
-    if (!failed(e) && index >= 0) e = parse_zfp_key(index, field.value(), child, spec, fields);
-    if (failed(e)) return e;
-  }
+  Error e = for_each_member(object, path, kKeys, depth + 1, max_depth,
+                            [&](int index, std::string_view, od::value& member, const Path& child) {
+                              return parse_zfp_key(index, member, child, spec, fields);
+                            });
+  if (failed(e)) return e;
   if (!fields.has_mode)
     return make_error(ErrorCode::missing_key, path.child("mode").str(), "is required");
   spec.present = true;
@@ -197,20 +211,11 @@ Error parse_rig(od::value& value, const Path& path, uint32_t depth, const Decode
                                       "rot",    "boneOff", "boneLen", "zfp",      nullptr};
   od::object object;
   if (Error e = json::get_object(value, path, object); failed(e)) return e;
-  uint32_t seen = 0;
-  for (auto result : object) {
-    std::string_view key;
-    od::field field;
-    if (Error e = next_field(std::move(result), path, key, field); failed(e)) return e;
-    const Path child = path.child(key);
-    const int index = key_index(key, kKeys);
-    Error e = index < 0 ? json::validate_value(field.value(), child, depth + 1,
-                                               options.limits.max_json_depth)
-                        : check_duplicate(index, seen, child);
-    if (!failed(e) && index >= 0)
-      e = parse_rig_key(index, key, field.value(), child, depth, options, rig);
-    if (failed(e)) return e;
-  }
+  Error e = for_each_member(object, path, kKeys, depth + 1, options.limits.max_json_depth,
+                            [&](int index, std::string_view key, od::value& member, const Path& child) {
+                              return parse_rig_key(index, key, member, child, depth, options, rig);
+                            });
+  if (failed(e)) return e;
   return {};
 }
 
@@ -254,19 +259,10 @@ Error parse_header(od::value& value, const Path& path, const DecodeOptions& opti
   static const char* const kKeys[] = {"startFrame", "endFrame", "fps", "zfp", nullptr};
   od::object object;
   if (Error e = json::get_object(value, path, object); failed(e)) return e;
-  uint32_t seen = 0;
-  for (auto result : object) {
-    std::string_view key;
-    od::field field;
-    if (Error e = next_field(std::move(result), path, key, field); failed(e)) return e;
-    const Path child = path.child(key);
-    const int index = key_index(key, kKeys);
-    Error e = index < 0 ? json::validate_value(field.value(), child, 3, options.limits.max_json_depth)
-                        : check_duplicate(index, seen, child);
-    if (!failed(e) && index >= 0) e = parse_header_key(index, field.value(), child, options, out);
-    if (failed(e)) return e;
-  }
-  return {};
+  return for_each_member(object, path, kKeys, 3, options.limits.max_json_depth,
+                         [&](int index, std::string_view, od::value& member, const Path& child) {
+                           return parse_header_key(index, member, child, options, out);
+                         });
 }
 
 Error parse_root_key(int index, od::value& value, const Path& path, const DecodeOptions& options,
@@ -290,18 +286,11 @@ Error parse_raw_segment(od::document& doc, const DecodeOptions& options, RawSegm
                       std::string("a segment must be a JSON object, found ") + json::type_name(type));
   od::object object;
   if (auto code = doc.get_object().get(object)) return json::syntax_error(root, code);
-  uint32_t seen = 0;
-  for (auto result : object) {
-    std::string_view key;
-    od::field field;
-    if (Error e = next_field(std::move(result), root, key, field); failed(e)) return e;
-    const Path child = root.child(key);
-    const int index = key_index(key, kKeys);
-    Error e = index < 0 ? json::validate_value(field.value(), child, 2, options.limits.max_json_depth)
-                        : check_duplicate(index, seen, child);
-    if (!failed(e) && index >= 0) e = parse_root_key(index, field.value(), child, options, out);
-    if (failed(e)) return e;
-  }
+  Error e = for_each_member(object, root, kKeys, 2, options.limits.max_json_depth,
+                            [&](int index, std::string_view, od::value& member, const Path& child) {
+                              return parse_root_key(index, member, child, options, out);
+                            });
+  if (failed(e)) return e;
   if (!json::at_document_end(doc)) return json::syntax_error(root, "content follows the root object");
   return {};
 }
