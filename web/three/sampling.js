@@ -3,40 +3,11 @@
 // normalisation of every decoded quaternion (lossy zfp output is never exactly unit length).
 // Pure functions on typed arrays; no three.js, no allocation per call.
 
-/** Normalises quaternion `src[o..o+3]` into `dst[d..d+3]`; a zero, NaN or infinite quaternion
- *  becomes the identity so hostile data cannot produce NaN bone matrices. */
-export function normalizeQuat(src, o, dst, d) {
-  const x = src[o], y = src[o + 1], z = src[o + 2], w = src[o + 3];
-  const n = Math.sqrt(x * x + y * y + z * z + w * w);
-  if (!(n > 1e-12) || !Number.isFinite(n)) {
-    dst[d] = 0; dst[d + 1] = 0; dst[d + 2] = 0; dst[d + 3] = 1;
-    return;
-  }
-  dst[d] = x / n; dst[d + 1] = y / n; dst[d + 2] = z / n; dst[d + 3] = w / n;
-}
+// Quaternion normalisation and slerp come from the decoder package, so the player and
+// rigstream's own sampleRig interpolate identically.
+import { normalizeQuat, slerpQuat } from 'rigstream';
 
-const qa = new Float64Array(4);
-const qb = new Float64Array(4);
-
-/** Writes slerp(normalize(a), normalize(b), t) into dst[d..d+3] taking the shorter arc. */
-export function slerpQuat(a, ao, b, bo, t, dst, d) {
-  normalizeQuat(a, ao, qa, 0);
-  normalizeQuat(b, bo, qb, 0);
-  let dot = qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3];
-  let sign = 1;
-  if (dot < 0) { dot = -dot; sign = -1; }
-  let wa, wb;
-  if (dot > 0.9995) {                      // nearly parallel: lerp then renormalise
-    wa = 1 - t; wb = t * sign;
-  } else {
-    const theta = Math.acos(Math.min(1, dot));
-    const s = Math.sin(theta);
-    wa = Math.sin((1 - t) * theta) / s;
-    wb = (Math.sin(t * theta) / s) * sign;
-  }
-  for (let k = 0; k < 4; k++) qa[k] = wa * qa[k] + wb * qb[k];
-  normalizeQuat(qa, 0, dst, d);
-}
+export { normalizeQuat, slerpQuat };
 
 function finiteOr(v, fallback) {
   return Number.isFinite(v) ? v : fallback;
