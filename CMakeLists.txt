@@ -28,8 +28,13 @@ if(NOT EXISTS "${SIMDJSON_DIR}/simdjson.cpp")
 endif()
 add_library(rigstream_simdjson STATIC "${SIMDJSON_DIR}/simdjson.cpp")
 target_include_directories(rigstream_simdjson SYSTEM PUBLIC "${SIMDJSON_DIR}")
-# Always optimised: a debug simdjson would dominate every test and benchmark.
+# Always optimised: a debug simdjson would dominate every test and benchmark. Its compiled
+# kernels are third-party code and stay uninstrumented in sanitizer builds (the On-Demand code
+# we call is inline in simdjson.h and instrumented with ours); that halves the sanitizer build.
 target_compile_options(rigstream_simdjson PRIVATE -O2)
+if(RIGSTREAM_SANITIZE)
+  target_compile_options(rigstream_simdjson PRIVATE -fno-sanitize=all)
+endif()
 if(EMSCRIPTEN)
   target_compile_definitions(rigstream_simdjson PUBLIC SIMDJSON_EXCEPTIONS=0)
 endif()
@@ -67,6 +72,7 @@ file(GLOB RIGSTREAM_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/t
 add_executable(rigstream ${RIGSTREAM_CLI_SOURCES})
 target_link_libraries(rigstream PRIVATE rigstream_tools)
 target_compile_options(rigstream PRIVATE -Wall -Wextra)
+target_compile_definitions(rigstream PRIVATE RIGSTREAM_VERSION="${PROJECT_VERSION}")
 
 enable_testing()
 find_package(Catch2 REQUIRED)

@@ -4,6 +4,7 @@
 #   2. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/
 #   3. node --test suites (npm package through WASM), when present
 #   4. browser tests (playwright-core + Debian chromium), when present
+#   5. every libFuzzer target for FUZZ_SECONDS (default 30) seconds under ASan + UBSan
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -22,4 +23,9 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 if [ -f tools/test-js.sh ]; then
   echo "== JavaScript tests"
   bash tools/test-js.sh
+fi
+
+if [ -f tools/fuzz.sh ]; then
+  echo "== fuzzing: every libFuzzer target for a bounded time (ASan + UBSan)"
+  FUZZ_SECONDS="${FUZZ_SECONDS:-30}" bash tools/fuzz.sh
 fi
