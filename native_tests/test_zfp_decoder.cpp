@@ -60,8 +60,8 @@ ZfpConfig random_config(std::mt19937_64& rng, bool is_float) {
     case 3: c.kind = ZfpConfig::Kind::reversible; break;
     default:
       c.kind = ZfpConfig::Kind::expert;
-      c.minbits = 1 + uint32_t(rng() % 600);
-      c.maxbits = c.minbits + uint32_t(rng() % 3000);
+      c.minbits = (rng() % 8 == 0) ? 1 : 1 + uint32_t(rng() % 600);
+      c.maxbits = (rng() % 8 == 0) ? c.minbits + uint32_t(rng() % 12) : c.minbits + uint32_t(rng() % 3000);
       c.maxprec = 1 + uint32_t(rng() % 64);
       c.minexp = (rng() % 8 == 0) ? -1075 : int32_t(rng() % 80) - (is_float ? 60 : 70);
       break;
@@ -124,12 +124,17 @@ std::string differential_case(std::mt19937_64& rng) {
   std::vector<double> ours(count);
   Error e = zfp::decode_to_double(stream.data(), stream.size(), h, ours.data(), count);
   if (consumed != stream.size()) {
-    // libzfp's own encoder and decoder disagree about where this stream ends (its reversible
-    // blocks with expert minbits > 1 are padded differently on each side): its decoder reads
-    // past the end, or stops before it. A bounds-checked decoder must report exactly that.
+    // libzfp's own encoder and decoder disagree about where this stream ends: its decoder
+    // reads past the end, or stops before it. Seen only with expert parameters: reversible
+    // blocks with minbits > 1 (padded differently on each side) and maxbits below a block's
+    // exponent header (the encoder then overruns maxbits). A bounds-checked decoder must report
+    // exactly what the short or long read means.
     ++inconsistent_cases;
     const ErrorCode want = consumed > stream.size() ? ErrorCode::zfp_truncated : ErrorCode::zfp_trailing_data;
-    if (h.params.minexp >= -1074 || h.params.minbits <= 1) return what + ": libzfp is inconsistent on an ordinary stream";
+    const uint32_t exponent_header = 1 + (sizeof(T) == 4 ? 8 : 11);
+    const bool degenerate = (h.params.minexp < -1074 && h.params.minbits > 1) ||
+                            h.params.maxbits < exponent_header;
+    if (!degenerate) return what + ": libzfp is inconsistent on an ordinary stream";
     if (e.code != want) return what + ": libzfp consumed " + std::to_string(consumed) + " of " +
                                std::to_string(stream.size()) + " bytes, we said: " + e.message;
     return "";

@@ -51,6 +51,13 @@ Result<Header> read_header(const uint8_t* data, size_t size, uint64_t max_values
 // values with the given parameters, decoded from bit 0.
 Header headerless(ScalarType type, uint64_t count, const Params& params);
 
+// Fewest bits a stream with this header can occupy: every block takes at least one bit (and at
+// least minbits). Lets a caller reject a stream too short for its declared shape before it
+// allocates the output (a few bytes may otherwise claim millions of values).
+uint64_t minimum_stream_bits(const Header& header);
+// zfp_truncated (with a message) when `size` bytes cannot hold such a stream, else ok.
+Error check_stream_size(const Header& header, size_t size);
+
 // Decodes the blocks that follow the header into `out` (`out_count` must equal value_count()).
 // Float64 fields are rounded to float32 by decode_to_float. Errors: zfp_truncated,
 // zfp_trailing_data, invalid_argument (wrong out_count).

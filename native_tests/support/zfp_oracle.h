@@ -64,7 +64,9 @@ std::vector<uint8_t> compress(const std::vector<T>& values, const std::vector<si
   zfp_field* field = make_field(type, const_cast<T*>(values.data()), dims);
   zfp_stream* zfp = zfp_stream_open(nullptr);
   configure(zfp, config, type, static_cast<uint32_t>(dims.size()));
-  std::vector<uint8_t> buffer(zfp_stream_maximum_size(zfp, field) + 64);
+  // libzfp's encoder can write past zfp_stream_maximum_size() when maxbits is below a block's
+  // exponent header: leave room for every value at full precision.
+  std::vector<uint8_t> buffer(zfp_stream_maximum_size(zfp, field) + values.size() * 2 * sizeof(T) + 4096);
   bitstream* stream = stream_open(buffer.data(), buffer.size());
   zfp_stream_set_bit_stream(zfp, stream);
   zfp_stream_rewind(zfp);

@@ -227,6 +227,9 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
                       format("expected %llu values (%s), the zfp stream holds %s",
                              static_cast<ull>(expected.count), expected.why.c_str(),
                              shape_text(planned.header).c_str()));
+  // Before anything is allocated for it: a few bytes must not claim millions of values.
+  if (Error e = zfp::check_stream_size(planned.header, planned.bytes.size()); failed(e))
+    return with_path(e, path);
   rig.fields[f] = FieldRange{plan.total_values, expected.count};
   rig.info[f].present = true;
   rig.info[f].compressed_bytes = planned.bytes.size();

@@ -179,6 +179,7 @@ Error decode_any(const uint8_t* data, size_t size, const Header& h, Out* out, ui
                             std::to_string(h.value_count()));
   }
   if (h.dims < 1 || h.dims > 4) return stream_error(ErrorCode::zfp_bad_header, "zfp field has bad dimensions");
+  if (Error e = check_stream_size(h, size); e.code != ErrorCode::ok) return e;
   BitReader in(data, size);
   in.seek(h.header_bits);
   Error e;

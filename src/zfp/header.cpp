@@ -100,6 +100,22 @@ uint64_t Header::value_count() const {
   return count;
 }
 
+uint64_t minimum_stream_bits(const Header& h) {
+  uint64_t blocks = 1;
+  for (uint32_t d = 0; d < h.dims && d < 4; ++d) blocks *= (h.size[d] + 3) / 4;  // <= 2^46
+  const uint64_t per_block = h.params.minbits > 1 ? h.params.minbits : 1;      // <= 2^15
+  return h.header_bits + blocks * per_block;
+}
+
+Error check_stream_size(const Header& h, size_t size) {
+  const uint64_t need = minimum_stream_bits(h);
+  if (need <= static_cast<uint64_t>(size) * 8) return Error{};
+  return header_error(ErrorCode::zfp_truncated,
+                      "zfp stream is truncated: " + std::to_string(size) + " bytes cannot hold " +
+                          std::to_string(h.value_count()) + " values (at least " +
+                          std::to_string((need + 7) / 8) + " bytes)");
+}
+
 Params rate_params(uint32_t maxbits) { return Params{maxbits, maxbits, kMaxPrec, kMinExp}; }
 Params precision_params(uint32_t maxprec) { return Params{kMinBits, kMaxBits, maxprec, kMinExp}; }
 Params accuracy_params(int32_t minexp) { return Params{kMinBits, kMaxBits, kMaxPrec, minexp}; }

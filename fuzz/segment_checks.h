@@ -1,0 +1,72 @@
+// fuzz/segment_checks.h — the fuzzing limits and the success invariants of decode_segment,
+// shared by fuzz_segment.cpp and fuzz_segment_mutation.cpp.
+#pragma once
+
+#include <set>
+#include <string>
+
+#include "fuzz_input.h"
+#include "rigstream/segment.h"
+
+namespace fuzz {
+
+using namespace rigstream;
+
+// Limits lowered so that one run stays fast (the limit logic itself is what is fuzzed).
+inline DecodeOptions fuzz_options() {
+  DecodeOptions options;
+  options.limits.max_input_bytes = 1u << 20;
+  options.limits.max_rigs = 1000;
+  options.limits.max_frames = 1u << 12;
+  options.limits.max_joints = 64;
+  options.limits.max_values_per_field = 1u << 16;
+  options.limits.max_total_values = 1u << 18;
+  return options;
+}
+
+inline uint64_t expected_count(const Rig& rig, Field field) {
+  switch (field) {
+    case Field::loc: return rig.frame_count() * 3;
+    case Field::boneRot: return rig.frame_count() * rig.numRot * 4;
+    case Field::boneOff: return rig.frame_count() * rig.numOff * 3;
+    case Field::boneLen: return rig.numLen;
+  }
+  return 0;
+}
+
+// What every decoded segment must satisfy: ranges inside the header's, unique ids, each field's
+// count as DESIGN.md decision 3 implies it, and field ranges tiling the arena in rig order.
+inline void check_segment(const Segment& seg, const Limits& limits) {
+  require(seg.startFrame <= seg.endFrame, "header range reversed");
+  require(seg.rigs.size() <= limits.max_rigs, "more rigs than the limit");
+  require(seg.arena.size() <= limits.max_total_values, "arena above the total limit");
+  std::set<std::string> ids;
+  uint64_t next_offset = 0;
+  for (const Rig& rig : seg.rigs) {
+    require(ids.insert(rig.id).second, "duplicate rig id accepted", rig.id.c_str());
+    require(rig.startFrame >= seg.startFrame && rig.endFrame <= seg.endFrame &&
+                rig.startFrame <= rig.endFrame,
+            "rig range outside the header's");
+    for (int f = 0; f < kFieldCount; ++f) {
+      const FieldRange& r = rig.fields[f];
+      if (r.count == 0) continue;
+      require(r.count == expected_count(rig, static_cast<Field>(f)), "field count mismatch accepted");
+      require(r.count <= limits.max_values_per_field, "field above the per-field limit");
+      require(r.offset == next_offset, "field ranges do not tile the arena");
+      next_offset = r.offset + r.count;
+    }
+    if (rig.numRot > 0) require(rig.fields[1].count > 0, "numRot > 0 without boneRot");
+  }
+  require(next_offset == seg.arena.size(), "arena has values no rig owns");
+}
+
+// The common end of both segment targets: a failure must be documented, a success consistent.
+inline void check_result(const Result<Segment>& result, const Limits& limits) {
+  if (!result.ok()) {
+    require_documented(result.error());
+    return;
+  }
+  check_segment(result.value(), limits);
+}
+
+}  // namespace fuzz
