@@ -271,6 +271,17 @@ TEST_CASE("CLI limit flags change the decoder's caps and bad values are usage er
   CHECK(small_input.out.empty());
   CHECK(small_input.err_lines().size() == 1);
 
+  // the rig objects sit at depth 3 and hold nothing deeper; "extra" adds two more levels
+  const std::string deep_file = dir.file("deep.json");
+  std::string deep = rigs_segment(1, loc_b64);
+  deep.insert(deep.find("\"loc\""), "\"extra\":[[1]],");
+  rigstream_test::cli_write_file(deep_file, deep);
+  CHECK(rigstream_test::run_cli(dir, {"dump", "--max-json-depth", "5", deep_file}).status == 0);
+  auto too_deep = rigstream_test::run_cli(dir, {"dump", "--max-json-depth", "4", deep_file});
+  CHECK(too_deep.status == 1);
+  REQUIRE(too_deep.err_lines().size() == 1);
+  CHECK(too_deep.err_lines()[0].compare(0, 36, "rigstream: error: rigs[0].extra[0]: ") == 0);
+
   for (const char* bad : {"-1", "abc", "4294967296", ""}) {
     INFO("--max-rigs '" << bad << "'");
     auto usage = rigstream_test::run_cli(dir, {"dump", "--max-rigs", bad, file});

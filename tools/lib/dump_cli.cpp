@@ -146,6 +146,7 @@ const char* const kDecodeOptionsUsage =
     "  --max-joints N           most rotations, offsets or lengths per rig (default 1024)\n"
     "  --max-values-per-field N most decoded floats in one field (default 67108864)\n"
     "  --max-total-values N     most decoded floats in a segment (default 134217728)\n"
+    "  --max-json-depth N       deepest nesting of JSON arrays and objects (default 64)\n"
     "  --any-version            accept any \"version\" string, not only 0.3.x\n";
 
 namespace {
@@ -177,7 +178,8 @@ bool take_decode_option(ArgCursor& args, DecodeOptions& options, std::string& pr
          take_limit(args, "--max-frames", limits.max_frames, problem) ||
          take_limit(args, "--max-joints", limits.max_joints, problem) ||
          take_limit(args, "--max-values-per-field", limits.max_values_per_field, problem) ||
-         take_limit(args, "--max-total-values", limits.max_total_values, problem);
+         take_limit(args, "--max-total-values", limits.max_total_values, problem) ||
+         take_limit(args, "--max-json-depth", limits.max_json_depth, problem);
 }
 
 int parse_decoder_command(int argc, char** argv, const std::string& usage, DecodeOptions& options,
