@@ -122,7 +122,8 @@ test('hostile claims fail with their exact codes and paths', () => {
   for (const decoder of Object.values(decoders)) {
     assert.ok(billions.length < 1024);
     const claim = attempt(decoder, billions, 'billions');
-    assert.deepEqual([claim.code, claim.path], ['LIMIT_EXCEEDED', 'rigs[0].boneRot']);
+    // its loc header claims 3 x 2^20 values in a few bytes: caught before anything is allocated
+    assert.deepEqual([claim.code, claim.path], ['ZFP_TRUNCATED', 'rigs[0].loc']);
     const heap = decoder.heapUsed();
     attempt(decoder, billions, 'billions again');
     assert.equal(decoder.heapUsed(), heap);
