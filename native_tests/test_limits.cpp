@@ -128,6 +128,17 @@ std::string rigs_segment(size_t count, const std::string& loc_b64) {
   return text + "]}";
 }
 
+// A segment under 1 KB whose loc stream claims more values than its bytes can hold must fail
+// at that stream, with the process's peak memory growing by less than 4 MiB.
+void check_loc_claim_rejected_small(const std::string& text) {
+  REQUIRE(text.size() < 1024);
+  rigstream::Error error;
+  const long growth = peak_growth_kib([&] { error = decode(text).error(); });
+  CHECK(error.code == ErrorCode::zfp_truncated);
+  CHECK(error.path == "rigs[0].loc");
+  CHECK(growth < 4 * kMiB);
+}
+
 }  // namespace
 
 TEST_CASE("a 1 KB segment claiming billions of values is rejected without allocating",
@@ -136,12 +147,7 @@ TEST_CASE("a 1 KB segment claiming billions of values is rejected without alloca
   // stream's header claims its 3 x 2^20 values in a few bytes, which is caught first: a block
   // costs at least a bit. (Limits on counts: test_segment.cpp's limit tests.)
   const std::string text = claiming_segment(uint64_t{1} << 20, 1000, "AAAA");
-  REQUIRE(text.size() < 1024);
-  rigstream::Error error;
-  const long growth = peak_growth_kib([&] { error = decode(text).error(); });
-  CHECK(error.code == ErrorCode::zfp_truncated);
-  CHECK(error.path == "rigs[0].loc");
-  CHECK(growth < 4 * kMiB);
+  check_loc_claim_rejected_small(text);
 
   // The same through the CLI: a child process whose whole life stays small.
   rigstream_test::CliTempDir dir;
@@ -162,12 +168,7 @@ TEST_CASE("a stream claiming more values than its bytes can encode is rejected b
   // values: decode_segment must say so before it sizes the arena from the header (12 MiB here,
   // up to Limits::max_total_values x 4 = 512 MiB for a 1 KB input).
   const std::string text = claiming_segment(uint64_t{1} << 20, 0, "");
-  REQUIRE(text.size() < 1024);
-  rigstream::Error error;
-  const long growth = peak_growth_kib([&] { error = decode(text).error(); });
-  CHECK(error.code == ErrorCode::zfp_truncated);
-  CHECK(error.path == "rigs[0].loc");
-  CHECK(growth < 4 * kMiB);
+  check_loc_claim_rejected_small(text);
 }
 
 TEST_CASE("a frame range of 2^31 is limit_exceeded by default and by values once frames are allowed",
