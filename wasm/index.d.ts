@@ -40,6 +40,9 @@ export interface DecoderLimits {
   maxJsonDepth?: number;
 }
 
+/** The keys of DecoderLimits, for validating configuration before a decoder exists. */
+export const LIMIT_NAMES: readonly (keyof DecoderLimits)[];
+
 export interface DecoderOptions {
   /** Force the SIMD (true) or scalar (false) module; default: SIMD where the engine validates it. */
   simd?: boolean;

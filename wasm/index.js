@@ -19,6 +19,8 @@ const LIMITS = {
   maxInputBytes: 0, maxRigs: 1, maxFrames: 2, maxJoints: 3,
   maxValuesPerField: 4, maxTotalValues: 5, maxJsonDepth: 6,
 };
+/** The names the `limits` option accepts. */
+export const LIMIT_NAMES = Object.freeze(Object.keys(LIMITS));
 // Held by this module only: Decoder, Segment and Rig cannot be constructed from outside.
 const INTERNAL = Symbol('rigstream.internal');
 const POSE_FLOATS = 60 + 80;  // rs_rig_pose: 20 positions + 20 world rotations

@@ -89,3 +89,22 @@ test('a manifest of another version rejects ready with the field named', async (
   assert.match(await p.locator('#errors li').first().textContent(), /version: unsupported manifest version 2/);
   await p.close();
 });
+
+test('RigLoader limits apply in its decoder worker, per loader', async () => {
+  const result = await page.evaluate(async () => {
+    const { RigLoader } = await import('/web/three/index.js');
+    const strict = new RigLoader(undefined, { limits: { maxFrames: 9 } });
+    const exact = new RigLoader(undefined, { limits: { maxFrames: 10 } });
+    const url = '/examples/data/broken/seg-0.json';     // frames 0..9
+    let rejected;
+    try { await strict.loadAsync(url); rejected = 'resolved'; } catch (e) { rejected = `${e.code}|${e.message}`; }
+    const segment = await exact.loadAsync(url);
+    const inWorkers = Boolean(strict._worker && exact._worker);
+    strict.dispose();
+    exact.dispose();
+    return { rejected, frames: segment.rigs[0].frameCount, inWorkers };
+  });
+  assert.equal(result.inWorkers, true, 'both loaders decoded in their workers');
+  assert.match(result.rejected, /^LIMIT_EXCEEDED\|RigLoader: /);
+  assert.equal(result.frames, 10);
+});

@@ -126,3 +126,53 @@ test('timeline (live): a segment listed before it is uploaded is retried, not re
   timeline.close();
   loader.dispose();
 });
+
+test('loader: limits are checked at construction, with the loader named', () => {
+  assert.throws(() => new RigLoader(undefined, { limits: { maxFrame: 5 } }),
+    (e) => e instanceof TypeError && /^RigLoader: unknown limit maxFrame \(known: maxInputBytes,/.test(e.message));
+  for (const bad of [-1, 1.5, '5', null, 2 ** 53]) {
+    assert.throws(() => new RigLoader(undefined, { limits: { maxRigs: bad } }),
+      (e) => e instanceof TypeError && e.message.startsWith('RigLoader: limits.maxRigs must be a non-negative integer'), String(bad));
+  }
+  assert.throws(() => new RigLoader(undefined, { limits: 7 }), /RigLoader: options.limits must be an object/);
+  assert.deepEqual(new RigLoader(undefined, { worker: false }).limits, {});
+});
+
+test('loader: decoder limits reach the decoder; loaders with other limits are unaffected', async () => {
+  const bytes = fs.readFileSync(path.join(srv.dataDir, 's', 'seg-0.json'));   // 10 frames, 1 rig
+  const strict = new RigLoader(undefined, { worker: false, limits: { maxFrames: 9 } });
+  await assert.rejects(strict.parseAsync(bytes.slice()), (e) => e.name === 'RigLoadError' && e.code === 'LIMIT_EXCEEDED'
+    && e.message.startsWith('RigLoader: ') && /9/.test(e.message));
+  const exact = new RigLoader(undefined, { worker: false, limits: { maxFrames: 10, maxRigs: 1 } });
+  assert.equal((await exact.parseAsync(bytes.slice())).rigs[0].frameCount, 10);
+  const defaults = new RigLoader(undefined, { worker: false });
+  assert.equal((await defaults.parseAsync(bytes.slice())).rigs.length, 1);
+  await assert.rejects(strict.parseAsync(bytes.slice()), (e) => e.code === 'LIMIT_EXCEEDED');   // still strict
+  const tinyInput = new RigLoader(undefined, { worker: false, limits: { maxInputBytes: 100 } });
+  await assert.rejects(tinyInput.parseAsync(bytes.slice()), (e) => e.code === 'INPUT_TOO_LARGE');
+});
+
+test('loader: maxInputBytes also caps the fetched body, with or without onProgress', async () => {
+  const url = `${srv.base}/examples/data/s/seg-0.json`;
+  const size = fs.statSync(path.join(srv.dataDir, 's', 'seg-0.json')).size;
+  const load = (loader, onProgress) => new Promise((resolve, reject) => loader.load(url, resolve, onProgress, reject));
+  for (const onProgress of [undefined, () => {}]) {
+    const small = new RigLoader(undefined, { worker: false, limits: { maxInputBytes: size - 1 } });
+    assert.equal(small.maxSegmentBytes, size - 1);
+    await assert.rejects(load(small, onProgress), (e) => e.code === 'TOO_LARGE' && e.url === url
+      && e.message === `RigLoader: ${url}: larger than ${size - 1} bytes`);
+    const fits = new RigLoader(undefined, { worker: false, limits: { maxInputBytes: size } });
+    assert.equal((await load(fits, onProgress)).rigs[0].id, 'A');
+  }
+});
+
+test('timeline: fetch errors of the opened URL name the timeline; the loader cap applies', async () => {
+  const missing = `${srv.base}/examples/data/s/nothing.json`;
+  const timeline = new SegmentTimeline(new RigLoader(undefined, { worker: false }));
+  await assert.rejects(timeline.open(missing), (e) => e.name === 'RigLoadError' && e.code === 'HTTP_404'
+    && e.message === `SegmentTimeline: HTTP 404 Not Found for ${missing}` && e.url === missing);
+  const capped = new SegmentTimeline(new RigLoader(undefined, { worker: false, limits: { maxInputBytes: 64 } }));
+  await assert.rejects(capped.open(`${srv.base}/examples/data/s/manifest.json`), (e) => e.code === 'TOO_LARGE' && e.message.startsWith('SegmentTimeline: '));
+  timeline.close();
+  capped.close();
+});

@@ -55,7 +55,7 @@ test('the module is built as the CMake module says: exports the C ABI list, impo
 });
 
 test('calling before ready is impossible: only a promise of a decoder is exported', async () => {
-  assert.deepEqual(Object.keys(rigstream).sort(), ['RigDecodeError', 'SegmentFreedError', 'createDecoder',
+  assert.deepEqual(Object.keys(rigstream).sort(), ['LIMIT_NAMES', 'RigDecodeError', 'SegmentFreedError', 'createDecoder',
     'createWorkerDecoder', 'normalizeQuat', 'sampleRig', 'simdSupported', 'slerpQuat']);
   const pending = createDecoder();
   assert.ok(pending instanceof Promise);
@@ -111,6 +111,16 @@ test('limits: applied, reported, and checked before the input is copied', async 
   deep.decode(nested(1000)).free();
   assert.throws(() => deep.decode(nested(1100)), (e) => e.code === 'LIMIT_EXCEEDED' || e.code === 'JSON_SYNTAX');
   deep.destroy();
+  // LIMIT_NAMES lists exactly the limits a decoder reports, and each one can be set.
+  const reported = await createDecoder();
+  assert.deepEqual([...rigstream.LIMIT_NAMES].sort(), Object.keys(reported.limits).sort());
+  reported.destroy();
+  for (const name of rigstream.LIMIT_NAMES) {
+    const one = await createDecoder({ limits: { [name]: 7 } });
+    assert.equal(one.limits[name], 7, name);
+    one.destroy();
+  }
+  assert.throws(() => { rigstream.LIMIT_NAMES.push('x'); }, TypeError);
 });
 
 test('strictVersion: false accepts any version string', async () => {

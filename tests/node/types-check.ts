@@ -6,6 +6,8 @@ import {
 } from 'rigstream';
 import type { Decoder, Segment, Rig, RigArrays, SegmentArrays, RigPose, RigErrorCode, DecoderOptions } from 'rigstream';
 import type { WorkerRequest, WorkerReply } from 'rigstream/worker';
+import { RigLoader, RigLoadError, RigPlayer, SegmentTimeline, parseManifest, toAnimationClip } from 'rigstream/three';
+import type { PlainSegment, PlayerState, DecoderLimits } from 'rigstream/three';
 
 async function use(bytes: Uint8Array, text: string): Promise<number> {
   const options: DecoderOptions = { simd: simdSupported(), limits: { maxRigs: 30, maxJsonDepth: 16 }, strictVersion: true };
@@ -50,4 +52,27 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   return total + lengths.length + copies.length + fromWorker.rigs.length + request.id + reply.id;
 }
 
+async function useThree(bytes: Uint8Array): Promise<number> {
+  const limits: DecoderLimits = { maxFrames: 600, maxInputBytes: 1 << 20 };
+  const loader = new RigLoader(undefined, { worker: false, limits });
+  let total = loader.maxSegmentBytes + (loader.limits.maxFrames ?? 0);
+  try {
+    const segment: PlainSegment = await loader.parseAsync(bytes);
+    total += segment.rigs[0].boneRot.length;
+    const clip = toAnimationClip(segment, segment.rigs[0].id, { fps: segment.fps });
+    total += clip.duration;
+  } catch (error) {
+    if (error instanceof RigLoadError) total += error.code.length + error.path.length + error.url.length;
+  }
+  const player = new RigPlayer({ loader, loop: true, maxRigs: 64 });
+  await player.load('segment.json');
+  const state: PlayerState = player.state();
+  const timeline = new SegmentTimeline(loader, { maxCachedSegments: 8 });
+  total += state.rigs.length + timeline.cachedCount + parseManifest({}, 'http://h/').segments.length;
+  player.dispose();
+  loader.dispose();
+  return total;
+}
+
 void use;
+void useThree;

@@ -3,20 +3,24 @@
 // segments are plain objects that outlive the decoder's memory and can be transferred.
 import { createDecoder } from 'rigstream';
 
-let decoderPromise = null;
+// One decoder per distinct set of limits on this thread (loaders usually share the defaults).
+const decoders = new Map();
 
-/** The shared decoder instance of this thread (created on first use). */
-export function sharedDecoder() {
-  if (!decoderPromise) decoderPromise = createDecoder();
-  return decoderPromise;
+/** The decoder of this thread for `limits` (rigstream DecoderLimits; created on first use). An
+ *  invalid limit rejects with the package's RigDecodeError (code INVALID_ARGUMENT). */
+export function sharedDecoder(limits = {}) {
+  const key = JSON.stringify(Object.entries(limits).sort(([a], [b]) => (a < b ? -1 : a > b ? 1 : 0)));
+  if (!decoders.has(key)) decoders.set(key, createDecoder({ limits }));
+  return decoders.get(key);
 }
 
 const FIELDS = ['loc', 'boneRot', 'boneOff', 'boneLen'];
 
 /** Decodes rig JSON bytes into a plain segment {version,startFrame,endFrame,fps,rigs:[...]} whose
- *  Float32Arrays are owned copies. Throws the decoder's RigDecodeError (code, path) on bad input. */
-export async function decodeToPlain(bytes) {
-  const decoder = await sharedDecoder();
+ *  Float32Arrays are owned copies, under the decoder `limits`. Throws the decoder's
+ *  RigDecodeError (code, path) on bad input. */
+export async function decodeToPlain(bytes, limits = {}) {
+  const decoder = await sharedDecoder(limits);
   const seg = decoder.decode(bytes);
   try {
     return {

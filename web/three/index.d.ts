@@ -1,5 +1,7 @@
 // Types of rigstream/three (web/three/index.js).
 import * as THREE from 'three';
+import type { DecoderLimits } from 'rigstream';
+export type { DecoderLimits };
 
 /** One decoded rig with owned Float32Arrays (copied out of the decoder's memory). */
 export interface PlainRig {
@@ -39,8 +41,15 @@ export class RigLoadError extends Error {
 
 /** three.js loader of rig JSON segments; decodes in a module worker (main thread fallback). */
 export class RigLoader extends THREE.Loader<PlainSegment> {
-  constructor(manager?: THREE.LoadingManager, options?: { worker?: boolean });
+  /** options.worker: decode in a module worker (default true). options.limits: the decoder's
+   *  resource caps (default: the decoder's defaults); maxInputBytes also caps fetched bodies.
+   *  Throws TypeError for an unknown limit name or a value that is not a non-negative integer. */
+  constructor(manager?: THREE.LoadingManager, options?: { worker?: boolean; limits?: DecoderLimits });
   useWorker: boolean;
+  /** The limits passed in (a checked copy). */
+  readonly limits: DecoderLimits;
+  /** Largest segment body fetched, in bytes. */
+  readonly maxSegmentBytes: number;
   load(url: string, onLoad: (segment: PlainSegment) => void, onProgress?: (event: ProgressEvent) => void,
     onError?: (err: unknown) => void): void;
   parse(data: ArrayBuffer | Uint8Array | string, onLoad: (segment: PlainSegment) => void, onError?: (err: unknown) => void): void;

@@ -2,6 +2,7 @@
 // path, request headers and onProgress work as with three's own loaders) and decodes with the rigstream WASM decoder in a module worker, falling back to the main thread
 // when workers are unavailable.
 import * as THREE from 'three';
+import { LIMIT_NAMES } from 'rigstream';
 import { describeError } from './decode-core.js';
 
 /** Error of a segment that could not be loaded or decoded: `code` is the decoder's error code
@@ -18,9 +19,13 @@ export class RigLoadError extends Error {
 }
 
 export class RigLoader extends THREE.Loader {
-  /** @param manager THREE.LoadingManager @param options {worker: boolean (default true)} */
+  /** @param manager THREE.LoadingManager
+   *  @param options { worker: boolean (default true),
+   *    limits: rigstream DecoderLimits (default: the decoder's; maxInputBytes also caps fetches) } */
   constructor(manager, options = {}) {
     super(manager);
+    this.limits = checkedLimits(options.limits);
+    this.maxSegmentBytes = this.limits.maxInputBytes ?? MAX_SEGMENT_BYTES;
     this.useWorker = options.worker !== false && typeof Worker !== 'undefined';
     this._worker = null;
     this._workerReady = null;
@@ -34,7 +39,8 @@ export class RigLoader extends THREE.Loader {
   load(url, onLoad, onProgress, onError) {
     const resolved = this.manager.resolveURL(this.path + url);
     this.manager.itemStart(resolved);
-    fetchWithProgress(resolved, this.requestHeader, this.withCredentials, onProgress)
+    const init = { headers: new Headers(this.requestHeader || {}), credentials: this.withCredentials ? 'include' : 'same-origin' };
+    fetchBytes(resolved, { who: 'RigLoader', init, maxBytes: this.maxSegmentBytes, onProgress })
       .then((bytes) => this.parseAsync(bytes))
       .then((segment) => {
         onLoad(segment);
@@ -64,9 +70,9 @@ export class RigLoader extends THREE.Loader {
     }
     const { decodeToPlain } = await import('./decode-core.js');
     try {
-      return await decodeToPlain(bytes);
+      return await decodeToPlain(bytes, this.limits);
     } catch (err) {
-      throw new RigLoadError(describeError(err));
+      throw loadError(describeError(err));
     }
   }
 
@@ -75,7 +81,7 @@ export class RigLoader extends THREE.Loader {
     if (this._worker) this._worker.terminate();
     this._worker = null;
     this._workerReady = null;
-    for (const { reject } of this._pending.values()) reject(new RigLoadError({ message: 'loader disposed', code: 'DISPOSED' }));
+    for (const { reject } of this._pending.values()) reject(loadError({ message: 'loader disposed', code: 'DISPOSED' }));
     this._pending.clear();
   }
 
@@ -108,7 +114,7 @@ export class RigLoader extends THREE.Loader {
         const pending = this._pending.get(msg.id);
         if (!pending) return;
         this._pending.delete(msg.id);
-        if (msg.error) pending.reject(new RigLoadError(msg.error));
+        if (msg.error) pending.reject(loadError(msg.error));
         else pending.resolve(msg.segment);
       };
     });
@@ -121,30 +127,64 @@ export class RigLoader extends THREE.Loader {
     const owned = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? bytes : bytes.slice();
     return new Promise((resolve, reject) => {
       this._pending.set(id, { resolve, reject });
-      worker.postMessage({ id, bytes: owned.buffer }, [owned.buffer]);
+      worker.postMessage({ id, bytes: owned.buffer, limits: this.limits }, [owned.buffer]);
     });
   }
 
   _failPending(message) {
-    for (const { reject } of this._pending.values()) reject(new RigLoadError({ message, code: 'WORKER' }));
+    for (const { reject } of this._pending.values()) reject(loadError({ message, code: 'WORKER' }));
     this._pending.clear();
   }
 }
 
+// The decoder's default maxInputBytes: a bigger body could not be decoded anyway.
 const MAX_SEGMENT_BYTES = 256 * 1024 * 1024;
 
-// fetch with progress callbacks while the body streams in; HTTP errors become RigLoadError.
-async function fetchWithProgress(url, headers, withCredentials, onProgress) {
+// Errors of this loader name it, as three's own loaders do ("RigLoader: ...").
+function loadError(init) {
+  return new RigLoadError({ ...init, message: `RigLoader: ${init.message}` });
+}
+
+// A plain copy of the limits option, checked now so that a typo fails at construction rather
+// than at the first decode (the decoder still range-checks each value against its C type).
+function checkedLimits(limits) {
+  if (limits === undefined) return {};
+  if (limits === null || typeof limits !== 'object') throw new TypeError('RigLoader: options.limits must be an object');
+  const out = {};
+  for (const [name, value] of Object.entries(limits)) {
+    if (!LIMIT_NAMES.includes(name)) throw new TypeError(`RigLoader: unknown limit ${name} (known: ${LIMIT_NAMES.join(', ')})`);
+    if (!Number.isSafeInteger(value) || value < 0) throw new TypeError(`RigLoader: limits.${name} must be a non-negative integer, got ${value}`);
+    out[name] = value;
+  }
+  return out;
+}
+
+/** Fetches `url` into a Uint8Array of at most `maxBytes`, streaming (with onProgress({loaded,
+ *  total, lengthComputable}) when given) so that a body without Content-Length is cut at the cap.
+ *  Failures are RigLoadError with code NETWORK, HTTP_<status> or TOO_LARGE and a message prefixed
+ *  with `who` (the class doing the fetch). Shared by RigLoader and SegmentTimeline. */
+export async function fetchBytes(url, { who, init = {}, maxBytes = MAX_SEGMENT_BYTES, onProgress } = {}) {
+  const fail = (message, code) => new RigLoadError({ message: `${who}: ${message}`, code, url });
   let response;
   try {
-    response = await fetch(url, { headers: new Headers(headers || {}), credentials: withCredentials ? 'include' : 'same-origin' });
+    response = await fetch(url, init);
   } catch (err) {
-    throw new RigLoadError({ message: `cannot fetch ${url}: ${err.message}`, code: 'NETWORK', url });
+    throw fail(`cannot fetch ${url}: ${err.message}`, 'NETWORK');
   }
-  if (!response.ok) throw new RigLoadError({ message: `HTTP ${response.status} ${response.statusText || ''}`.trim(), code: `HTTP_${response.status}`, url });
+  // A body that will not be read is cancelled, so that its connection is not held open.
+  const discard = () => { if (response.body) response.body.cancel().catch(() => {}); };
+  if (!response.ok) {
+    discard();
+    throw fail(`HTTP ${response.status}${response.statusText ? ` ${response.statusText}` : ''} for ${url}`, `HTTP_${response.status}`);
+  }
+  const tooLarge = () => fail(`${url}: larger than ${maxBytes} bytes`, 'TOO_LARGE');
   const total = Number(response.headers.get('content-length')) || 0;
-  if (total > MAX_SEGMENT_BYTES) throw new RigLoadError({ message: `segment larger than ${MAX_SEGMENT_BYTES} bytes`, code: 'TOO_LARGE', url });
-  if (!response.body || !onProgress) return new Uint8Array(await response.arrayBuffer());
+  if (total > maxBytes) { discard(); throw tooLarge(); }
+  if (!response.body) {                     // no stream to cut short: check once it is all here
+    const bytes = new Uint8Array(await response.arrayBuffer());
+    if (bytes.length > maxBytes) throw tooLarge();
+    return bytes;
+  }
   const reader = response.body.getReader();
   const chunks = [];
   let loaded = 0;
@@ -152,9 +192,9 @@ async function fetchWithProgress(url, headers, withCredentials, onProgress) {
     const { done, value } = await reader.read();
     if (done) break;
     loaded += value.length;
-    if (loaded > MAX_SEGMENT_BYTES) { reader.cancel(); throw new RigLoadError({ message: `segment larger than ${MAX_SEGMENT_BYTES} bytes`, code: 'TOO_LARGE', url }); }
+    if (loaded > maxBytes) { reader.cancel().catch(() => {}); throw tooLarge(); }
     chunks.push(value);
-    onProgress({ loaded, total, lengthComputable: total > 0 });
+    if (onProgress) onProgress({ loaded, total, lengthComputable: total > 0 });
   }
   const bytes = new Uint8Array(loaded);
   let at = 0;

@@ -4,10 +4,9 @@
 // manifests follows the growing list (polling plus an optional Server-Sent Events push channel).
 // Sampling reads only cached, fully decoded segments, so a late, missing or corrupt segment can
 // leave a gap but never corrupts other frames.
-import { RigLoadError } from './loader.js';
+import { fetchBytes } from './loader.js';
 import { parseManifest, looksLikeManifest, ManifestError } from './manifest.js';
 
-const MAX_SOURCE_BYTES = 256 * 1024 * 1024;
 const MAX_LIVE_ENTRIES = 3600; // entries kept behind a live playhead (an hour of 1 s segments)
 
 export class SegmentTimeline extends EventTarget {
@@ -45,7 +44,7 @@ export class SegmentTimeline extends EventTarget {
    *  decoded). Rejects with RigLoadError / ManifestError when it cannot be used at all. */
   async open(url) {
     this.url = new URL(url, globalThis.location ? globalThis.location.href : undefined).href;
-    const bytes = await fetchBytes(this.url, { cache: 'no-cache' });
+    const bytes = await fetchBytes(this.url, { who: 'SegmentTimeline', init: { cache: 'no-cache' }, maxBytes: this.loader.maxSegmentBytes });
     const json = sniffManifest(bytes);
     if (json) {
       this._applyManifest(parseManifest(json, this.url), true);
@@ -288,7 +287,7 @@ export class SegmentTimeline extends EventTarget {
     if (this._closed || this._refreshing) return;
     this._refreshing = true;
     try {
-      const bytes = await fetchBytes(this.url, { cache: 'no-store' });
+      const bytes = await fetchBytes(this.url, { who: 'SegmentTimeline', init: { cache: 'no-store' }, maxBytes: this.loader.maxSegmentBytes });
       const json = sniffManifest(bytes);
       if (!json) throw new ManifestError('$', 'live manifest is no longer a manifest');
       this._applyManifest(parseManifest(json, this.url), false);
@@ -320,19 +319,6 @@ function distance(entry, frame) {
   if (frame < entry.startFrame) return entry.startFrame - frame + 0.5;
   if (frame > entry.endFrame) return 4 * (frame - entry.endFrame) + 1;
   return 0;
-}
-
-async function fetchBytes(url, init) {
-  let response;
-  try {
-    response = await fetch(url, init);
-  } catch (err) {
-    throw new RigLoadError({ message: `cannot fetch ${url}: ${err.message}`, code: 'NETWORK', url });
-  }
-  if (!response.ok) throw new RigLoadError({ message: `HTTP ${response.status} for ${url}`, code: `HTTP_${response.status}`, url });
-  const length = Number(response.headers.get('content-length') || 0);
-  if (length > MAX_SOURCE_BYTES) throw new RigLoadError({ message: `${url} is larger than ${MAX_SOURCE_BYTES} bytes`, code: 'TOO_LARGE', url });
-  return new Uint8Array(await response.arrayBuffer());
 }
 
 // A manifest is small JSON with a "segments" array and no "rigs": parse only candidates.
