@@ -62,11 +62,13 @@ function measure(fn) {
   return best;
 }
 
-function nativeRate(file, bytes) {
+// Segments/s of the native CLI: one SegmentDecoder for all decodes (as an rs_decoder, and so the
+// WASM decoder, works), or with `extra` = ['--no-reuse'] a new JSON parser per decode.
+function nativeRate(file, bytes, extra = []) {
   let best = 0;
   for (let round = 0; round < ROUNDS; round++) {
     const repeat = Math.max(10, Math.round((ROUND_SECONDS * 40e6) / bytes));
-    const out = execFileSync(cli, ['decode', file, '--repeat', String(repeat)], { encoding: 'utf8' });
+    const out = execFileSync(cli, ['decode', file, '--repeat', String(repeat), ...extra], { encoding: 'utf8' });
     const match = out.match(/([\d.e+]+) segments\/s/);
     if (!match) throw new Error(`unexpected output of rigstream decode: ${out}`);
     best = Math.max(best, Number(match[1]));
@@ -118,18 +120,19 @@ try {
       const values = check.rigs.reduce((sum, rig) => sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
       check.free();
       const native = nativeRate(file, bytes.length);
+      const nativeFresh = nativeRate(file, bytes.length, ['--no-reuse']);
       const simd = measure(() => decoders.simd.decode(bytes).free());
       const scalar = measure(() => decoders.scalar.decode(bytes).free());
       const jsNative64 = measure(() => jsBaseline(text, (s) => Buffer.from(s, 'base64')));
       const jsPure = measure(() => jsBaseline(text, base64Js));
-      rows.push({ segment: `23 rigs x ${frames} frames, ${label}`, kb: (bytes.length / 1024).toFixed(0), values, native, simd, scalar, jsNative64, jsPure, bytes: bytes.length });
+      rows.push({ segment: `23 rigs x ${frames} frames, ${label}`, kb: (bytes.length / 1024).toFixed(0), values, native, nativeFresh, simd, scalar, jsNative64, jsPure, bytes: bytes.length });
     }
   }
   const mb = (rate, bytes) => ((rate * bytes) / 1e6).toFixed(1);
-  console.log('| segment | JSON KiB | native MB/s | WASM SIMD MB/s | WASM scalar MB/s | SIMD / native | scalar / native | JSON.parse + Buffer base64 MB/s | JSON.parse + JS base64 MB/s |');
-  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
+  console.log('| segment | JSON KiB | native MB/s | native, new parser each MB/s | WASM SIMD MB/s | WASM scalar MB/s | SIMD / native | scalar / native | JSON.parse + Buffer base64 MB/s | JSON.parse + JS base64 MB/s |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|');
   for (const r of rows) {
-    console.log(`| ${r.segment} | ${r.kb} | ${mb(r.native, r.bytes)} | ${mb(r.simd, r.bytes)} | ${mb(r.scalar, r.bytes)} | ${(r.simd / r.native).toFixed(2)} | ${(r.scalar / r.native).toFixed(2)} | ${mb(r.jsNative64, r.bytes)} | ${mb(r.jsPure, r.bytes)} |`);
+    console.log(`| ${r.segment} | ${r.kb} | ${mb(r.native, r.bytes)} | ${mb(r.nativeFresh, r.bytes)} | ${mb(r.simd, r.bytes)} | ${mb(r.scalar, r.bytes)} | ${(r.simd / r.native).toFixed(2)} | ${(r.scalar / r.native).toFixed(2)} | ${mb(r.jsNative64, r.bytes)} | ${mb(r.jsPure, r.bytes)} |`);
   }
   console.log('\n| file | raw bytes | gzip -9 bytes |');
   console.log('|---|---:|---:|');

@@ -153,7 +153,7 @@ void edit_text(fuzz::Input& in, std::string& text) {
   }
 }
 
-bool same_floats(const std::vector<float>& a, const std::vector<float>& b) {
+bool same_floats(const FloatBuffer& a, const FloatBuffer& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
 

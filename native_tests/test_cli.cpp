@@ -274,6 +274,10 @@ TEST_CASE("decode --repeat reports throughput and prints no data", "[cli]") {
   CHECK(result.out.find("MB/s of JSON") != std::string::npos);
   CHECK(result.out.find("values/s") != std::string::npos);
   CHECK(result.out.find("segments/s") != std::string::npos);
+  const CliResult fresh = run_cli(dir, {"decode", "--no-reuse", dir.file("a.json"), "--repeat=2"});
+  INFO(fresh.err);
+  REQUIRE(fresh.status == 0);
+  CHECK(fresh.out.find("2 segments") != std::string::npos);
 }
 
 TEST_CASE("a corrupt field exits 1 with one error line naming its path", "[cli][errors]") {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "rigstream/buffer.h"
 #include "rigstream/error.h"
 
 namespace rigstream {
@@ -18,8 +19,10 @@ namespace base64 {
 // length is not a multiple of 4.
 size_t decoded_size(const char* text, size_t size) noexcept;
 
-// Decodes into `out` (resized). Errors: base64_invalid with a message naming the offset.
+// Decodes into `out` (resized; empty after an error). Errors: base64_invalid with a message
+// naming the offset. The ByteBuffer form skips zero-filling the bytes it is about to write.
 Error decode(const char* text, size_t size, std::vector<uint8_t>& out);
+Error decode(const char* text, size_t size, ByteBuffer& out);
 
 // Encoding, for tools and tests.
 std::string encode(const uint8_t* data, size_t size);

@@ -11,9 +11,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "rigstream/buffer.h"
 #include "rigstream/error.h"
 #include "rigstream/limits.h"
 #include "rigstream/zfp_decoder.h"
@@ -57,7 +59,7 @@ struct Segment {
   int64_t startFrame = 0, endFrame = 0;
   double fps = 0;
   std::vector<Rig> rigs;
-  std::vector<float> arena;  // every rig's loc, boneRot, boneOff, boneLen
+  FloatBuffer arena;  // every rig's loc, boneRot, boneOff, boneLen
 
   const float* data(const FieldRange& r) const { return arena.data() + r.offset; }
 };
@@ -68,6 +70,41 @@ struct DecodeOptions {
 };
 
 // Parses and decodes a whole segment. `json` need not be NUL-terminated or padded.
+// Safe for untrusted input. Allocates its JSON parser afresh: to decode many segments, use a
+// SegmentDecoder (same results, same errors).
 Result<Segment> decode_segment(const uint8_t* json, size_t size, const DecodeOptions& options = {});
+
+// Decodes segment after segment, keeping its scratch memory (the padded copy of the input and
+// the JSON parser's buffers, about 7 bytes per input byte) between calls instead of allocating
+// and faulting it in again each time; only each Segment's arena is new. Scratch is kept for
+// inputs up to kMaxRetainedInputBytes; a larger input gets temporary buffers for that call, so
+// one huge segment does not pin its memory. Not thread-safe: one decoder per thread.
+class SegmentDecoder {
+ public:
+  static constexpr size_t kMaxRetainedInputBytes = size_t{4} << 20;
+
+  SegmentDecoder();
+  explicit SegmentDecoder(const DecodeOptions& options);
+  ~SegmentDecoder();
+  SegmentDecoder(SegmentDecoder&&) noexcept;
+  SegmentDecoder& operator=(SegmentDecoder&&) noexcept;
+  SegmentDecoder(const SegmentDecoder&) = delete;
+  SegmentDecoder& operator=(const SegmentDecoder&) = delete;
+
+  // Same contract as decode_segment() with options().
+  Result<Segment> decode(const uint8_t* json, size_t size);
+
+  DecodeOptions& options() noexcept { return options_; }
+  const DecodeOptions& options() const noexcept { return options_; }
+
+  // Frees the retained scratch memory (the next decode allocates it again).
+  void release_memory() noexcept;
+
+  struct Scratch;  // opaque: the buffers (src/segment/segment.cpp), shared with decode_segment
+
+ private:
+  DecodeOptions options_;
+  std::unique_ptr<Scratch> scratch_;
+};
 
 }  // namespace rigstream

@@ -109,7 +109,11 @@ size_t decoded_size(const char* text, size_t size) noexcept {
   return size / 4 * 3 - padding_count(text, size);
 }
 
-Error decode(const char* text, size_t size, std::vector<uint8_t>& out) {
+namespace {
+
+// Both decode() overloads: sizes `out`, then writes every byte of it (or clears it on error).
+template <class Bytes>
+Error decode_into(const char* text, size_t size, Bytes& out) {
   out.clear();
   if (size == 0) return {};
   if (size % 4 != 0) {
@@ -135,6 +139,16 @@ Error decode(const char* text, size_t size, std::vector<uint8_t>& out) {
   Error last = decode_last_group(text, size - 4, pad, dst);
   if (last.code != ErrorCode::ok) out.clear();
   return last;
+}
+
+}  // namespace
+
+Error decode(const char* text, size_t size, std::vector<uint8_t>& out) {
+  return decode_into(text, size, out);
+}
+
+Error decode(const char* text, size_t size, ByteBuffer& out) {
+  return decode_into(text, size, out);
 }
 
 std::string encode(const uint8_t* data, size_t size) {

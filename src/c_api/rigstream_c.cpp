@@ -21,7 +21,7 @@
 #include "rigstream/segment.h"
 
 struct rs_decoder {
-  rigstream::DecodeOptions options;
+  rigstream::SegmentDecoder decoder;  // keeps the JSON parser and input copy between decodes
   rigstream::Error last_error;
 };
 
@@ -76,7 +76,7 @@ bool whole_in_range(double value, double max) {
 
 // Runs decode_segment and stores the outcome; a native bad_alloc becomes out_of_memory.
 int32_t decode_into(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out) {
-  rigstream::Result<rigstream::Segment> result = rigstream::decode_segment(data, size, decoder->options);
+  rigstream::Result<rigstream::Segment> result = decoder->decoder.decode(data, size);
   if (!result.ok()) {
     decoder->last_error = result.error();
     return code_of(decoder->last_error.code);
@@ -167,7 +167,7 @@ void rs_decoder_destroy(rs_decoder* decoder) { delete decoder; }
 
 int32_t rs_decoder_set_limit(rs_decoder* decoder, int32_t limit, double value) {
   if (!decoder) return RS_INVALID_ARGUMENT;
-  rigstream::Limits& limits = decoder->options.limits;
+  rigstream::Limits& limits = decoder->decoder.options().limits;
   const double u32_max = 4294967295.0;
   switch (limit) {
     case RS_LIMIT_MAX_INPUT_BYTES:
@@ -205,7 +205,7 @@ int32_t rs_decoder_set_limit(rs_decoder* decoder, int32_t limit, double value) {
 
 double rs_decoder_get_limit(const rs_decoder* decoder, int32_t limit) {
   if (!decoder) return -1;
-  const rigstream::Limits& limits = decoder->options.limits;
+  const rigstream::Limits& limits = decoder->decoder.options().limits;
   switch (limit) {
     case RS_LIMIT_MAX_INPUT_BYTES: return static_cast<double>(limits.max_input_bytes);
     case RS_LIMIT_MAX_RIGS: return limits.max_rigs;
@@ -220,7 +220,7 @@ double rs_decoder_get_limit(const rs_decoder* decoder, int32_t limit) {
 
 int32_t rs_decoder_set_strict_version(rs_decoder* decoder, int32_t strict) {
   if (!decoder) return RS_INVALID_ARGUMENT;
-  decoder->options.strict_version = strict != 0;
+  decoder->decoder.options().strict_version = strict != 0;
   return RS_OK;
 }
 

@@ -6,6 +6,8 @@
 #include <cstdarg>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <memory>
 #include <unordered_set>
 
 #include "rigstream/base64.h"
@@ -82,7 +84,7 @@ constexpr uint64_t kMaxArenaValues = static_cast<uint64_t>(SIZE_MAX / sizeof(flo
 
 // One field of one rig after its zfp header has been read and matched, ready to decode.
 struct PlannedField {
-  std::vector<uint8_t> bytes;
+  ByteBuffer bytes;
   zfp::Header header;
   std::string path;
 };
@@ -294,7 +296,7 @@ Error build_segment(const RawSegment& raw, const DecodeOptions& options, Segment
 }
 
 // Appends where the parser stood ("at byte 120") to a json_syntax error.
-Error with_offset(Error error, od::document& doc, const simdjson::padded_string& input) {
+Error with_offset(Error error, od::document& doc, simdjson::padded_string_view input) {
   if (error.code != ErrorCode::json_syntax) return error;
   const char* where = nullptr;
   size_t offset = input.size();
@@ -308,7 +310,7 @@ Error with_offset(Error error, od::document& doc, const simdjson::padded_string&
 // A document can fail a key rule (wrong type, bad value) before the walk reaches a syntax error
 // further on. Malformed JSON must always report json_syntax, so on such a failure the whole
 // document is validated again from the start.
-Error prefer_syntax_error(od::parser& parser, const simdjson::padded_string& input, Error error,
+Error prefer_syntax_error(od::parser& parser, simdjson::padded_string_view input, Error error,
                           const Limits& limits) {
   od::document doc;
   if (auto code = parser.iterate(input).get(doc)) return json::syntax_error(json::root_path(), code);
@@ -337,26 +339,72 @@ const char* field_name(Field field) noexcept {
   return "unknown";
 }
 
-Result<Segment> decode_segment(const uint8_t* json, size_t size, const DecodeOptions& options) {
-  if (json == nullptr && size != 0)
-    return make_error(ErrorCode::invalid_argument, "", "null input with a non-zero size");
-  if (size > options.limits.max_input_bytes)
-    return make_error(ErrorCode::input_too_large, "",
-                      format("the input has %zu bytes, more than the limit of %llu", size,
-                             static_cast<ull>(options.limits.max_input_bytes)));
-  // simdjson reads a few bytes past the end; the caller's buffer need not have them.
-  const simdjson::padded_string input(reinterpret_cast<const char*>(json), size);
+// The padded input copy and the parser of one decode: a SegmentDecoder's own, or temporary ones.
+struct SegmentDecoder::Scratch {
+  ByteBuffer input;  // the JSON followed by SIMDJSON_PADDING bytes (simdjson reads past the end)
   od::parser parser;
+
+  // Copies `json` into `input` and returns a view simdjson may read SIMDJSON_PADDING past.
+  simdjson::padded_string_view pad(const uint8_t* json, size_t size) {
+    input.resize(size + simdjson::SIMDJSON_PADDING);
+    if (size != 0) std::memcpy(input.data(), json, size);
+    std::memset(input.data() + size, 0, simdjson::SIMDJSON_PADDING);
+    return simdjson::padded_string_view(reinterpret_cast<const char*>(input.data()), size,
+                                        input.size());
+  }
+};
+
+namespace {
+
+Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* json, size_t size,
+                            const DecodeOptions& options) {
+  const simdjson::padded_string_view input = scratch.pad(json, size);
   od::document doc;
-  if (auto code = parser.iterate(input).get(doc)) return iterate_error(code);
+  if (auto code = scratch.parser.iterate(input).get(doc)) return iterate_error(code);
   RawSegment raw;
   if (Error e = detail::parse_raw_segment(doc, options, raw); failed(e)) {
     if (e.code == ErrorCode::json_syntax) return with_offset(std::move(e), doc, input);
-    return prefer_syntax_error(parser, input, std::move(e), options.limits);
+    return prefer_syntax_error(scratch.parser, input, std::move(e), options.limits);
   }
   Segment seg;
   if (Error e = build_segment(raw, options, seg); failed(e)) return e;
   return seg;
+}
+
+Error check_input(const uint8_t* json, size_t size, const Limits& limits) {
+  if (json == nullptr && size != 0)
+    return make_error(ErrorCode::invalid_argument, "", "null input with a non-zero size");
+  if (size > limits.max_input_bytes)
+    return make_error(ErrorCode::input_too_large, "",
+                      format("the input has %zu bytes, more than the limit of %llu", size,
+                             static_cast<ull>(limits.max_input_bytes)));
+  return {};
+}
+
+}  // namespace
+
+Result<Segment> decode_segment(const uint8_t* json, size_t size, const DecodeOptions& options) {
+  if (Error e = check_input(json, size, options.limits); failed(e)) return e;
+  SegmentDecoder::Scratch scratch;
+  return decode_with(scratch, json, size, options);
+}
+
+SegmentDecoder::SegmentDecoder() = default;
+SegmentDecoder::SegmentDecoder(const DecodeOptions& options) : options_(options) {}
+SegmentDecoder::~SegmentDecoder() = default;
+SegmentDecoder::SegmentDecoder(SegmentDecoder&&) noexcept = default;
+SegmentDecoder& SegmentDecoder::operator=(SegmentDecoder&&) noexcept = default;
+
+void SegmentDecoder::release_memory() noexcept { scratch_.reset(); }
+
+Result<Segment> SegmentDecoder::decode(const uint8_t* json, size_t size) {
+  if (Error e = check_input(json, size, options_.limits); failed(e)) return e;
+  if (size > kMaxRetainedInputBytes) {
+    Scratch temporary;
+    return decode_with(temporary, json, size, options_);
+  }
+  if (!scratch_) scratch_ = std::make_unique<Scratch>();
+  return decode_with(*scratch_, json, size, options_);
 }
 
 }  // namespace rigstream

@@ -14,11 +14,14 @@ namespace cli {
 namespace {
 
 std::string usage() {
-  return std::string("usage: rigstream decode [OPTIONS] FILE... [--repeat N]\n"
+  return std::string("usage: rigstream decode [OPTIONS] FILE... [--repeat N] [--no-reuse]\n"
                      "Decodes each FILE N times (default 1) and reports MB/s of JSON, values/s and "
                      "segments/s.\n"
                      "options:\n"
-                     "  --repeat N               decode every file N times (N >= 1)\n") +
+                     "  --repeat N               decode every file N times (N >= 1)\n"
+                     "  --no-reuse               a new JSON parser per decode (decode_segment) "
+                     "instead of one\n"
+                     "                           SegmentDecoder for all, for comparison\n") +
          tools::kDecodeOptionsUsage;
 }
 
@@ -30,8 +33,9 @@ uint64_t value_count(const Segment& segment) {
   return values;
 }
 
-// Splits --repeat out of the arguments, leaving the rest for parse_decoder_command.
-int take_repeat(int argc, char** argv, std::vector<char*>& rest, uint64_t& repeat,
+// Splits --repeat and --no-reuse out of the arguments, leaving the rest for
+// parse_decoder_command.
+int take_repeat(int argc, char** argv, std::vector<char*>& rest, uint64_t& repeat, bool& reuse,
                 const std::string& text) {
   rest.push_back(argv[0]);
   for (int i = 1; i < argc; ++i) {
@@ -40,6 +44,10 @@ int take_repeat(int argc, char** argv, std::vector<char*>& rest, uint64_t& repea
     if (arg == "--") {
       for (; i < argc; ++i) rest.push_back(argv[i]);
       break;
+    }
+    if (arg == "--no-reuse") {
+      reuse = false;
+      continue;
     }
     if (arg == "--repeat") {
       if (i + 1 >= argc) return tools::usage_error("--repeat needs a value", text.c_str());
@@ -63,7 +71,8 @@ int run_decode(int argc, char** argv) {
   const std::string text = usage();
   std::vector<char*> rest;
   uint64_t repeat = 1;
-  if (int status = take_repeat(argc, argv, rest, repeat, text); status >= 0) return status;
+  bool reuse = true;
+  if (int status = take_repeat(argc, argv, rest, repeat, reuse, text); status >= 0) return status;
   DecodeOptions options;
   std::vector<std::string> files;
   const int status = tools::parse_decoder_command(static_cast<int>(rest.size()), rest.data(), text,
@@ -80,12 +89,13 @@ int run_decode(int argc, char** argv) {
     bytes += inputs[i].size();
     values += value_count(segment.value());
   }
+  SegmentDecoder decoder(options);
   const auto start = std::chrono::steady_clock::now();
   for (uint64_t r = 0; r < repeat; ++r) {
     for (size_t i = 0; i < inputs.size(); ++i) {
-      const std::string& json = inputs[i];
-      Result<Segment> segment =
-          decode_segment(reinterpret_cast<const uint8_t*>(json.data()), json.size(), options);
+      const auto* json = reinterpret_cast<const uint8_t*>(inputs[i].data());
+      Result<Segment> segment = reuse ? decoder.decode(json, inputs[i].size())
+                                      : decode_segment(json, inputs[i].size(), options);
       if (!segment) {
         tools::report_error(segment.error(), files[i]);
         return 1;
