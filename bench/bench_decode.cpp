@@ -127,13 +127,6 @@ void best_seconds_pair(const Options& options, PassA&& a, PassB&& b, double& bes
   }
 }
 
-template <class Pass>
-double best_seconds(const Options& options, Pass&& pass) {
-  double best = 1e300;
-  for (int run = 0; run < options.runs; ++run) best = std::min(best, run_seconds(options, pass));
-  return best;
-}
-
 bool ours_decode(const std::vector<Stream>& streams, std::vector<std::vector<float>>& out) {
   for (size_t i = 0; i < streams.size(); ++i) {
     const Stream& s = streams[i];
@@ -196,7 +189,8 @@ Row bench_streams(const Options& options, const std::string& name, const RawSegm
 struct SegmentRow {
   std::string name;
   uint64_t values = 0, json_bytes = 0;
-  double seconds = 0;
+  double fresh_seconds = 0;   // decode_segment: a new parser and input copy each call
+  double reused_seconds = 0;  // one SegmentDecoder kept across calls, as a stream player does
   bool ok = false;
 };
 
@@ -215,7 +209,10 @@ SegmentRow bench_segment(const Options& options, const std::string& name, const 
     return row;
   }
   row.values = first.value().arena.size();
-  row.seconds = best_seconds(options, [&] { (void)rigstream::decode_segment(bytes, json.size()); });
+  rigstream::SegmentDecoder decoder;
+  best_seconds_pair(options, [&] { (void)rigstream::decode_segment(bytes, json.size()); },
+                    [&] { (void)decoder.decode(bytes, json.size()); }, row.fresh_seconds,
+                    row.reused_seconds);
   return row;
 }
 
@@ -274,21 +271,25 @@ int main(int argc, char** argv) {
                 row.libzfp / row.ours, row.identical ? "yes" : "NO");
   }
 
-  std::printf("\nend-to-end decode_segment (JSON + base64 + zfp)\n");
-  std::printf("| %-14s | %11s | %9s | %13s | %11s | %10s |\n", "segment", "JSON bytes", "values",
-              "values/s", "JSON MB/s", "segments/s");
-  std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(16, '-').c_str(), std::string(13, '-').c_str(),
-              std::string(11, '-').c_str(), std::string(15, '-').c_str(), std::string(13, '-').c_str(),
-              std::string(12, '-').c_str());
+  std::printf("\nend-to-end segment decode (JSON + base64 + zfp): fresh = decode_segment, "
+              "reused = one SegmentDecoder\n");
+  std::printf("| %-14s | %11s | %9s | %13s | %11s | %10s | %13s | %14s |\n", "segment", "JSON bytes",
+              "values", "fresh vals/s", "fresh MB/s", "fresh seg/s", "reused MB/s", "reused seg/s");
+  std::printf("|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(16, '-').c_str(),
+              std::string(13, '-').c_str(), std::string(11, '-').c_str(),
+              std::string(15, '-').c_str(), std::string(13, '-').c_str(),
+              std::string(12, '-').c_str(), std::string(15, '-').c_str(),
+              std::string(16, '-').c_str());
   bool all_ok = true;
   for (const Config& config : configs) {
     const SegmentRow row = bench_segment(options, config.name, match, config.settings);
     all_ok = all_ok && row.ok;
     if (!row.ok) continue;
-    std::printf("| %-14s | %11llu | %9llu | %13.4g | %11.1f | %10.1f |\n", row.name.c_str(),
-                static_cast<unsigned long long>(row.json_bytes),
-                static_cast<unsigned long long>(row.values), row.values / row.seconds,
-                row.json_bytes / row.seconds / 1e6, 1.0 / row.seconds);
+    std::printf("| %-14s | %11llu | %9llu | %13.4g | %11.1f | %11.1f | %13.1f | %14.1f |\n",
+                row.name.c_str(), static_cast<unsigned long long>(row.json_bytes),
+                static_cast<unsigned long long>(row.values), row.values / row.fresh_seconds,
+                row.json_bytes / row.fresh_seconds / 1e6, 1.0 / row.fresh_seconds,
+                row.json_bytes / row.reused_seconds / 1e6, 1.0 / row.reused_seconds);
   }
   return all_identical && all_ok ? 0 : 1;
 }
