@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <random>
 #include <string>
 #include <vector>
@@ -216,6 +217,12 @@ SegmentRow bench_segment(const Options& options, const std::string& name, const 
   return row;
 }
 
+// The Markdown rule under a table header: one run of dashes per column, of the given widths.
+void print_rule(std::initializer_list<int> widths) {
+  for (int width : widths) std::printf("|%s", std::string(static_cast<size_t>(width), '-').c_str());
+  std::printf("|\n");
+}
+
 bool parse_args(int argc, char** argv, Options& options) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -255,10 +262,7 @@ int main(int argc, char** argv) {
   std::printf("| %-14s | %9s | %6s | %13s | %9s | %13s | %11s | %12s | %9s |\n", "streams", "values",
               "bits/v", "ours values/s", "ours MB/s", "libzfp vals/s", "libzfp MB/s", "ours/libzfp",
               "identical");
-  std::printf("|%s|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(16, '-').c_str(), std::string(11, '-').c_str(),
-              std::string(8, '-').c_str(), std::string(15, '-').c_str(), std::string(11, '-').c_str(),
-              std::string(15, '-').c_str(), std::string(13, '-').c_str(), std::string(14, '-').c_str(),
-              std::string(11, '-').c_str());
+  print_rule({16, 11, 8, 15, 11, 15, 13, 14, 11});
   bool all_identical = true;
   for (const Config& config : configs) {
     const Row row = bench_streams(options, config.name, match, config.settings);
@@ -273,13 +277,9 @@ int main(int argc, char** argv) {
 
   std::printf("\nend-to-end segment decode (JSON + base64 + zfp): fresh = decode_segment, "
               "reused = one SegmentDecoder\n");
-  std::printf("| %-14s | %11s | %9s | %13s | %11s | %10s | %13s | %14s |\n", "segment", "JSON bytes",
+  std::printf("| %-14s | %11s | %9s | %13s | %11s | %11s | %13s | %14s |\n", "segment", "JSON bytes",
               "values", "fresh vals/s", "fresh MB/s", "fresh seg/s", "reused MB/s", "reused seg/s");
-  std::printf("|%s|%s|%s|%s|%s|%s|%s|%s|\n", std::string(16, '-').c_str(),
-              std::string(13, '-').c_str(), std::string(11, '-').c_str(),
-              std::string(15, '-').c_str(), std::string(13, '-').c_str(),
-              std::string(12, '-').c_str(), std::string(15, '-').c_str(),
-              std::string(16, '-').c_str());
+  print_rule({16, 13, 11, 15, 13, 13, 15, 16});
   bool all_ok = true;
   for (const Config& config : configs) {
     const SegmentRow row = bench_segment(options, config.name, match, config.settings);

@@ -2,10 +2,10 @@
 // reused-decoder check, shared by fuzz_segment.cpp and fuzz_segment_mutation.cpp.
 #pragma once
 
-#include <cstring>
 #include <set>
 #include <string>
 
+#include "../native_tests/support/same_segment.h"
 #include "fuzz_input.h"
 #include "rigstream/segment.h"
 
@@ -71,31 +71,16 @@ inline void check_result(const Result<Segment>& result, const Limits& limits) {
 }
 
 // A SegmentDecoder reused across inputs must give exactly what a fresh decode_segment gives:
-// the same error (code, path, message), or the same rigs and the same arena bit for bit.
+// the same error (code, path, message), or the same segment bit for bit.
 inline void check_same_outcome(const Result<Segment>& fresh, const Result<Segment>& reused) {
   require(fresh.ok() == reused.ok(), "a reused SegmentDecoder disagrees on success");
-  if (!fresh.ok()) {
-    require(fresh.error().code == reused.error().code && fresh.error().path == reused.error().path &&
-                fresh.error().message == reused.error().message,
+  if (fresh.ok()) {
+    require(rigstream_test::same_segment(fresh.value(), reused.value()),
+            "a reused SegmentDecoder decodes another segment");
+  } else {
+    require(rigstream_test::same_error(fresh.error(), reused.error()),
             "a reused SegmentDecoder reports another error");
-    return;
   }
-  const Segment &a = fresh.value(), &b = reused.value();
-  require(a.version == b.version && a.startFrame == b.startFrame && a.endFrame == b.endFrame &&
-              a.rigs.size() == b.rigs.size() && a.arena.size() == b.arena.size(),
-          "a reused SegmentDecoder decodes another header or size");
-  for (size_t r = 0; r < a.rigs.size(); ++r) {
-    require(a.rigs[r].id == b.rigs[r].id && a.rigs[r].startFrame == b.rigs[r].startFrame &&
-                a.rigs[r].endFrame == b.rigs[r].endFrame,
-            "a reused SegmentDecoder decodes another rig");
-    for (int f = 0; f < kFieldCount; ++f)
-      require(a.rigs[r].fields[f].offset == b.rigs[r].fields[f].offset &&
-                  a.rigs[r].fields[f].count == b.rigs[r].fields[f].count,
-              "a reused SegmentDecoder lays out the arena differently");
-  }
-  require(a.arena.empty() ||
-              std::memcmp(a.arena.data(), b.arena.data(), a.arena.size() * sizeof(float)) == 0,
-          "a reused SegmentDecoder decodes other values");
 }
 
 }  // namespace fuzz

@@ -10,6 +10,7 @@
 
 #include "rigstream/segment.h"
 #include "support/random_segment.h"
+#include "support/same_segment.h"
 
 namespace {
 
@@ -27,30 +28,11 @@ Result<Segment> reused(SegmentDecoder& decoder, const std::string& text) {
   return decoder.decode(reinterpret_cast<const uint8_t*>(text.data()), text.size());
 }
 
-bool same_segment(const Segment& a, const Segment& b) {
-  if (a.version != b.version || a.startFrame != b.startFrame || a.endFrame != b.endFrame ||
-      std::memcmp(&a.fps, &b.fps, sizeof a.fps) != 0 || a.rigs.size() != b.rigs.size() ||
-      a.arena.size() != b.arena.size())
-    return false;
-  for (size_t r = 0; r < a.rigs.size(); ++r) {
-    const rigstream::Rig &x = a.rigs[r], &y = b.rigs[r];
-    if (x.id != y.id || x.type != y.type || x.name != y.name || x.startFrame != y.startFrame ||
-        x.endFrame != y.endFrame || x.numRot != y.numRot || x.numOff != y.numOff ||
-        x.numLen != y.numLen)
-      return false;
-    for (int f = 0; f < rigstream::kFieldCount; ++f)
-      if (x.fields[f].offset != y.fields[f].offset || x.fields[f].count != y.fields[f].count)
-        return false;
-  }
-  return a.arena.empty() ||
-         std::memcmp(a.arena.data(), b.arena.data(), a.arena.size() * sizeof(float)) == 0;
-}
-
 // Both results equal: the same segment bit for bit, or the same error code, path and message.
 void require_same(const Result<Segment>& want, const Result<Segment>& got) {
   REQUIRE(want.ok() == got.ok());
   if (want.ok()) {
-    CHECK(same_segment(want.value(), got.value()));
+    CHECK(rigstream_test::same_segment(want.value(), got.value()));
   } else {
     CHECK(rigstream::error_code_name(want.error().code) == rigstream::error_code_name(got.error().code));
     CHECK(want.error().path == got.error().path);
