@@ -1,6 +1,6 @@
 // Shared helpers of the browser tests: fixtures made with the real native CLI (`rigstream encode`
 // / `dump`), a rigstream server on an ephemeral port, Debian's Chromium through playwright-core,
-// and forward kinematics written here from DESIGN.md (independent of the player's code).
+// and forward kinematics written here from docs/skeleton.md (independent of the player's code).
 import { spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -25,7 +25,7 @@ function requireCli() {
   if (!fs.existsSync(cli)) throw new Error(`native CLI not found at ${cli}: run tools/native-build.sh build (or set RIGSTREAM_CLI)`);
 }
 
-/** Encodes a segment given in the `dump` format (DESIGN.md) with `rigstream encode`; returns
+/** Encodes a segment given in the `dump` format (docs/cli.md) with `rigstream encode`; returns
  *  the written segment's path. */
 export function encodeSegment(raw, outFile, extraArgs = []) {
   requireCli();
@@ -116,7 +116,7 @@ export function writeManifest(file, manifest) {
   fs.renameSync(`${file}.tmp`, file);
 }
 
-// --- forward kinematics per DESIGN.md "Skeleton and pose", from decoded (dump) arrays.
+// --- forward kinematics per docs/skeleton.md, from decoded (dump) arrays.
 const PARENTS = [-1, 0, 1, 2, 3, 0, 5, 6, 7, 0, 9, 10, 11, 12, 13, 11, 15, 16, 11, 18];
 const rotZ = (a) => axisAngle(0, 0, 1, a);
 const rotX = (a) => axisAngle(1, 0, 0, a);

@@ -57,7 +57,7 @@ test('T-pose screenshot: arms out to the sides at shoulder height, legs down, ga
   await page.locator('#rigs li[data-id="t"] input[type=checkbox]').click();
   fs.writeFileSync(path.join(data, 'tpose.png'), withRig);
 
-  // World points of the rest pose (DESIGN.md), with the model's default proportions: shoulders at
+  // World points of the rest pose (docs/skeleton.md), with the model's default proportions: shoulders at
   // y ~1.51, hands out to |x| ~0.78, hips at y = 1, ankles at y ~0.18.
   const inside = { rightArm: [-0.6, 1.51, 0], leftArm: [0.6, 1.51, 0], chest: [0, 1.3, 0], head: [0, 1.72, 0],
     rightThigh: [-0.09, 0.8, 0], leftShin: [0.09, 0.4, 0] };

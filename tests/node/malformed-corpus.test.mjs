@@ -1,4 +1,4 @@
-// Hostile input through the npm package (issue 6, item 5): the fuzz corpus, the JSONTestSuite
+// Hostile input through the npm package (SECURITY.md, "npm package" row): the fuzz corpus, the JSONTestSuite
 // files, every truncation and many corruptions of valid segments, and tiny inputs claiming huge
 // counts. Each either decodes or throws RigDecodeError with a documented code (never a
 // WebAssembly RuntimeError or an abort); 10,000 failing decodes leave the C heap and the WASM

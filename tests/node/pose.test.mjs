@@ -1,5 +1,5 @@
 // rig.pose(): the C++ pose maths compiled into the module, against forward kinematics written
-// here from DESIGN.md "Skeleton and pose" (W_i = W_parent * R_i * q_i; children along +Y of the
+// here from docs/skeleton.md (W_i = W_parent * R_i * q_i; children along +Y of the
 // parent's bone; hips and shoulders from boneOff).
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -87,7 +87,7 @@ function assertPose(pose, reference, context) {
   }
 }
 
-test('pose at whole frames equals DESIGN.md forward kinematics of the decoded arrays', () => {
+test('pose at whole frames equals the forward kinematics of docs/skeleton.md on the decoded arrays', () => {
   const rig = segment.rigs[0];
   for (let f = 0; f < FRAMES; f++) {
     const ref = referenceFk(rig.loc.subarray(f * 3, f * 3 + 3), rig.boneRot.subarray(f * 80, f * 80 + 80),

@@ -1,4 +1,4 @@
-// The `npm start` server against hostile requests (issue 6, item 6): path traversal with `..`,
+// The `npm start` server against hostile requests (SECURITY.md): path traversal with `..`,
 // percent-encoded dots and slashes, absolute paths and request targets, symlinks leading out
 // of a served folder, dotfiles, folders that are not meant to be served, oversized requests
 // and unknown methods. Requests are written to a raw socket so no client normalises them first.

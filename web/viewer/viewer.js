@@ -1,7 +1,7 @@
 // The rigstream viewer page: a full-window three.js scene playing a segment or manifest given by
 // ?src= (default: the bundled recorded example), with orbit/follow cameras, timeline scrubber,
 // rig list, labels, live indicator and an error banner. Exposes window.rigstreamViewer
-// (DESIGN.md: ready, seek, pause, play, state).
+// (docs/player.md: ready, seek, pause, play, state).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
@@ -324,7 +324,7 @@ async function fillSourceMenu() {
 }
 fillSourceMenu();
 
-// --- the public API (DESIGN.md "Viewer"); extra helpers are for tests and dashboards.
+// --- the public API (docs/player.md); extra helpers are for tests and dashboards.
 const src = params.get('src') || DEFAULT_SRC;
 $('source').textContent = src;
 const api = {
