@@ -17,20 +17,46 @@ for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 
+# URIs of this machine's apt sources that serve suite $1 with the main component: deb822
+# stanzas (*.sources), then one-line entries (sources.list).
+deb822_mirrors() {
+  cat /etc/apt/sources.list.d/*.sources 2>/dev/null | awk -v suite="$1" '
+    BEGIN { RS = ""; FS = "\n" }
+    {
+      uri = ""; ok_type = 0; ok_suite = 0; ok_comp = 0
+      for (i = 1; i <= NF; i++) {
+        split($i, kv, ":"); key = kv[1]; value = substr($i, length(key) + 2); sub(/^[ \t]+/, "", value)
+        if (key == "Types" && value ~ /(^|[ \t])deb($|[ \t])/) ok_type = 1
+        if (key == "URIs") { split(value, u, /[ \t]+/); uri = u[1] }
+        if (key == "Suites" && (" " value " ") ~ (" " suite " ")) ok_suite = 1
+        if (key == "Components" && (" " value " ") ~ / main /) ok_comp = 1
+      }
+      if (ok_type && ok_suite && ok_comp && uri != "") print uri
+    }' || true
+}
+one_line_mirrors() {
+  cat /etc/apt/sources.list 2>/dev/null | awk -v suite="$1" '
+    $1 == "deb" { i = 2; if ($2 ~ /^\[/) { while ($i !~ /\]$/) i++; i++ }
+                  if ($(i + 1) == suite && (" " $0 " ") ~ / main /) print $i }' || true
+}
+debian_mirror() {
+  { deb822_mirrors "$1"; one_line_mirrors "$1"; } | awk 'NF { print; exit }'
+}
+
 sudo_cmd=()
 if [ "$(id -u)" != 0 ]; then sudo_cmd=(sudo); fi
 
-# deb-src entry so that `apt-get source simdjson` works (bookworm ships simdjson.cpp only in source)
+# deb-src entry so that `apt-get source simdjson` works (bookworm ships simdjson.cpp only in
+# source). Its mirror is the one this machine's own apt sources use for the release's main
+# component, so no host name is written here.
+codename="$(. /etc/os-release && echo "${VERSION_CODENAME:-bookworm}")"
 src_list=/etc/apt/sources.list.d/rigstream-src.sources
 need_update=0
 if [ ! -f "$src_list" ]; then
-  "${sudo_cmd[@]}" tee "$src_list" >/dev/null <<'SRC'
-Types: deb-src
-URIs: http://deb.debian.org/debian
-Suites: bookworm
-Components: main
-Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
-SRC
+  mirror="$(debian_mirror "$codename")"
+  [ -n "$mirror" ] || { echo "setup: no apt source for $codename main found to derive a deb-src entry from" >&2; exit 1; }
+  printf 'Types: deb-src\nURIs: %s\nSuites: %s\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n' \
+    "$mirror" "$codename" | "${sudo_cmd[@]}" tee "$src_list" >/dev/null
   need_update=1
 fi
 
