@@ -1,5 +1,5 @@
-# cmake/RigstreamFuzz.cmake — the fuzz targets of fuzz/ (issue 6), included by CMakeLists.txt in
-# native builds after rigstream_core and rigstream_tools exist.
+# cmake/RigstreamFuzz.cmake — the fuzz targets of fuzz/ (docs/fuzzing.md), included by
+# CMakeLists.txt in native builds after rigstream_core and rigstream_tools exist.
 #
 # Every fuzz/fuzz_<name>.cpp defines LLVMFuzzerTestOneInput and becomes executable fuzz_<name>:
 #   default build          linked with fuzz/replay_main.cpp (any compiler); ctest test

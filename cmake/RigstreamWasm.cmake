@@ -2,7 +2,9 @@
 #
 # Included by CMakeLists.txt when EMSCRIPTEN, after rigstream_core and rigstream_simdjson exist.
 # Every Emscripten flag of the build is here. The module exports the C ABI of
-# include/rigstream/rigstream.h and nothing else (no embind, no filesystem, no eval).
+# include/rigstream/rigstream.h and nothing else (no embind, no filesystem, no eval). The build also
+# makes rigstream_js_constants.js, the generator of the package's constants as a program for node:
+#   node rigstream_js_constants.js [--dts]
 #
 # Two variants come from two build trees (tools/build-wasm.sh makes both):
 #   -DRIGSTREAM_WASM_SIMD=ON   -> rigstream-simd.mjs + rigstream-simd.wasm   (-msimd128)
@@ -28,19 +30,11 @@ endforeach()
 # simdjson warns that wasm32 is not 64-bit; its portable fallback kernel is what we want.
 target_compile_options(rigstream_simdjson PRIVATE -O3 -Wno-\#pragma-messages)
 
-# The exported C ABI, one entry per declaration of include/rigstream/rigstream.h. tests/node
-# checks that the module exports exactly these.
-set(RIGSTREAM_WASM_EXPORTS
-  rs_abi_version rs_error_code_name rs_alloc rs_free rs_heap_used
-  rs_decoder_create rs_decoder_destroy rs_decoder_set_limit rs_decoder_get_limit
-  rs_decoder_set_strict_version rs_decode rs_last_error_code rs_last_error_path
-  rs_last_error_message
-  rs_segment_free rs_segment_version rs_segment_start_frame rs_segment_end_frame rs_segment_fps
-  rs_segment_rig_count rs_segment_arena rs_segment_arena_count
-  rs_rig_string rs_rig_start_frame rs_rig_end_frame rs_rig_num rs_rig_field_offset
-  rs_rig_field_count rs_rig_field rs_rig_pose)
+# The exported C ABI: every function declared in include/rigstream/rigstream.h, as
+# cmake/RigstreamAbi.cmake read them from the header (RIGSTREAM_C_ABI_FUNCTIONS). The generated
+# JavaScript constants carry the same list (WASM_EXPORTS) for tests/node to check the module.
 set(RIGSTREAM_WASM_EXPORT_LIST "")
-foreach(name ${RIGSTREAM_WASM_EXPORTS})
+foreach(name ${RIGSTREAM_C_ABI_FUNCTIONS})
   list(APPEND RIGSTREAM_WASM_EXPORT_LIST "'_${name}'")
 endforeach()
 list(JOIN RIGSTREAM_WASM_EXPORT_LIST "," RIGSTREAM_WASM_EXPORT_LIST)
@@ -69,7 +63,7 @@ target_link_options(rigstream_wasm PRIVATE
   "SHELL:-s DYNAMIC_EXECUTION=0"
   "SHELL:-s ALLOW_MEMORY_GROWTH=1"
   "SHELL:-s INITIAL_MEMORY=16777216"
-  "SHELL:-s MAXIMUM_MEMORY=2147483648"
+  "SHELL:-s MAXIMUM_MEMORY=${RIGSTREAM_MAX_HEAP_BYTES}"
   "SHELL:-s TOTAL_STACK=1048576"
   "SHELL:-s MALLOC=dlmalloc"
   "SHELL:-s ABORTING_MALLOC=0"
@@ -83,3 +77,19 @@ target_link_options(rigstream_wasm PRIVATE
   -lexports.js
   "SHELL:-s EXPORTED_RUNTIME_METHODS=[]"
   "SHELL:-s EXPORTED_FUNCTIONS=[${RIGSTREAM_WASM_EXPORT_LIST}]")
+
+# The JavaScript constants generator (cmake/RigstreamAbi.cmake), compiled from the same sources
+# and settings as the module so that what it prints describes this very build. A node program:
+# printf goes to process.stdout, and the runtime exits (flushing it) when main returns.
+# Emscripten writes it as a CommonJS script, and the repository's package.json declares ES modules:
+# a package.json of the build tree's own tells node which this .js is.
+rigstream_add_js_constants()
+file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/package.json"
+     "{ \"private\": true, \"type\": \"commonjs\" }\n")
+# SINGLE_FILE embeds the .wasm: Emscripten 3.1.6 would otherwise fetch() it by file path, which
+# node's own fetch rejects.
+target_link_options(rigstream_js_constants PRIVATE
+  -O2
+  "SHELL:-s ENVIRONMENT=node"
+  "SHELL:-s SINGLE_FILE=1"
+  "SHELL:-s EXIT_RUNTIME=1")

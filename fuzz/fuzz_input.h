@@ -51,7 +51,8 @@ inline void require(bool condition, const char* what, const char* detail = "") {
 // Every error a decoder returns must carry one of the documented codes and a message.
 inline void require_documented(const rigstream::Error& e) {
   const auto code = static_cast<int32_t>(e.code);
-  require(code >= 1 && code <= 16, "error code outside the enum", e.message.c_str());
+  require(code >= 1 && code < rigstream::kErrorCodeCount, "error code outside the enum",
+          e.message.c_str());
   require(!e.message.empty(), "error without a message");
 }
 

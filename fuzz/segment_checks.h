@@ -25,18 +25,9 @@ inline DecodeOptions fuzz_options() {
   return options;
 }
 
-inline uint64_t expected_count(const Rig& rig, Field field) {
-  switch (field) {
-    case Field::loc: return rig.frame_count() * 3;
-    case Field::boneRot: return rig.frame_count() * rig.numRot * 4;
-    case Field::boneOff: return rig.frame_count() * rig.numOff * 3;
-    case Field::boneLen: return rig.numLen;
-  }
-  return 0;
-}
-
 // What every decoded segment must satisfy: ranges inside the header's, unique ids, each field's
-// count as DESIGN.md decision 3 implies it, and field ranges tiling the arena in rig order.
+// count as expected_value_count() (docs/format.md, "Frames and counts") requires it, and field
+// ranges tiling the arena in rig order.
 inline void check_segment(const Segment& seg, const Limits& limits) {
   require(seg.startFrame <= seg.endFrame, "header range reversed");
   require(seg.rigs.size() <= limits.max_rigs, "more rigs than the limit");
@@ -51,7 +42,9 @@ inline void check_segment(const Segment& seg, const Limits& limits) {
     for (int f = 0; f < kFieldCount; ++f) {
       const FieldRange& r = rig.fields[f];
       if (r.count == 0) continue;
-      require(r.count == expected_count(rig, static_cast<Field>(f)), "field count mismatch accepted");
+      uint64_t expected = 0;
+      require(expected_value_count(static_cast<Field>(f), rig, expected) && r.count == expected,
+              "field count mismatch accepted");
       require(r.count <= limits.max_values_per_field, "field above the per-field limit");
       require(r.offset == next_offset, "field ranges do not tile the arena");
       next_offset = r.offset + r.count;

@@ -194,7 +194,7 @@ TEST_CASE("BVH retargeting: knees and elbows bend the right way, the body faces 
   const bvh::RigMotion r = bvh::retarget(clip, m, o);
   const size_t frames = r.source_frames.size();
   REQUIRE(frames == (clip.frames + 3) / 4);
-  // DESIGN.md's leg frame is rotZ(pi): a knee bends backwards with a negative angle about local X,
+  // docs/skeleton.md's leg frame is rotZ(pi): a knee bends backwards with a negative angle about local X,
   // an elbow forwards with a positive one (pose tests check the sign convention by hand)
   double knee_x = 0, knee_off_axis = 0, elbow_x = 0, facing = 0;
   int moving = 0;

@@ -1,7 +1,7 @@
-// Resource limits against hostile segments (issue 6, item 4): tiny inputs that claim huge
+// Resource limits against hostile segments (docs/format.md, "Limits"): tiny inputs that claim huge
 // counts are rejected before the decoder allocates for them (peak memory measured, both in this
-// process and in the CLI as a child process), extreme JSON nesting, 100k tiny rigs, frame
-// ranges of 2^31, and limits changed by the caller through C++ and CLI flags (the C ABI's
+// process and in the CLI as a child process), extreme JSON nesting, 100k tiny rigs, frame ranges of
+// 2^31, and limits changed by the caller through C++ and CLI flags (the C ABI's
 // rs_decoder_set_limit is tested in test_c_api.cpp, the JS option in
 // tests/node/malformed-corpus.test.mjs).
 #include <catch2/catch.hpp>

@@ -1,8 +1,11 @@
 // Pose maths (rigstream/pose.h): skeleton constants, quaternion helpers, sampling, FK, skinning.
-// Expected values come from DESIGN.md's formulas worked by hand, not from the code under test.
+// Expected values come from the formulas of docs/skeleton.md worked by hand, not from the code
+// under test.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <vector>
 
 #include "rigstream/pose.h"
@@ -41,7 +44,7 @@ std::vector<float> fk_positions(const float* loc, const float* rot, const float*
 
 }  // namespace
 
-TEST_CASE("skeleton constants follow DESIGN.md", "[pose]") {
+TEST_CASE("skeleton constants follow docs/skeleton.md", "[pose]") {
   const int8_t parents[20] = {-1, 0, 1, 2, 3, 0, 5, 6, 7, 0, 9, 10, 11, 12, 13, 11, 15, 16, 11, 18};
   for (int j = 0; j < 20; ++j) CHECK(pose::kParents[j] == parents[j]);
   CHECK(std::string(pose::joint_name(0)) == "pelvis");
@@ -169,6 +172,43 @@ TEST_CASE("sample interpolates between frames and clamps outside", "[pose]") {
   CHECK_FALSE(pose::sample(empty, 0, l, r, o));
   t.rot = nullptr;
   CHECK_FALSE(pose::sample(t, 0, l, r, o));
+}
+
+TEST_CASE("sample writes only the first offSampled offsets of each frame", "[pose]") {
+  // two frames of 6 offsets each; offset i of frame f is (10f + i) in every component
+  float off[2 * 6 * 3];
+  for (int f = 0; f < 2; ++f)
+    for (int i = 0; i < 6; ++i)
+      for (int c = 0; c < 3; ++c) off[18 * f + 3 * i + c] = static_cast<float>(10 * f + i);
+  const float loc[6] = {0, 0, 0, 0, 0, 0};
+  pose::RigTrack t;
+  t.frames = 2; t.numOff = 6; t.loc = loc; t.off = off;
+  t.offSampled = pose::kOffsetCount;
+  float o[6 * 3];
+  std::fill(std::begin(o), std::end(o), -1.0f);
+  REQUIRE(pose::sample(t, 0.5, nullptr, nullptr, o));
+  for (int i = 0; i < pose::kOffsetCount; ++i) require_vec(o + 3 * i, 5.0f + i, 5.0f + i, 5.0f + i);
+  for (int i = 3 * pose::kOffsetCount; i < 18; ++i) CHECK(o[i] == -1.0f);  // the rest untouched
+  t.offSampled = 100;  // more than numOff: all of them
+  REQUIRE(pose::sample(t, 1.0, nullptr, nullptr, o));
+  require_vec(o + 15, 15, 15, 15);
+}
+
+TEST_CASE("offset joints and the FK order", "[pose]") {
+  for (int o = 0; o < pose::kOffsetCount; ++o)
+    CHECK(pose::offset_index(pose::kOffsetJoint[o]) == o);
+  CHECK(pose::offset_index(pose::kRHip) == 0);
+  CHECK(pose::offset_index(pose::kLShoulder) == 3);
+  CHECK(pose::offset_index(pose::kRKnee) == -1);
+  CHECK(pose::offset_index(-1) == -1);
+  // every joint comes after its parent, and baseNeck before the shoulders it carries
+  int seen[pose::kJointCount] = {};
+  for (int k = 0; k < pose::kJointCount; ++k) {
+    const int j = pose::kPositionOrder[k];
+    const int o = pose::offset_index(j);
+    if (j != pose::kPelvis) CHECK(seen[o >= 0 ? pose::kOffsetBaseJoint[o] : pose::kParents[j]]);
+    seen[j] = 1;
+  }
 }
 
 TEST_CASE("local_from_world inverts FK's rotation chain", "[pose]") {

@@ -1,4 +1,4 @@
-// decode_segment (src/segment): the rules of DESIGN.md "Format decisions" and docs/format.md,
+// decode_segment (src/segment): the format decisions and rules of docs/format.md,
 // checked on documents whose payloads libzfp compressed, against libzfp's own decompression.
 #include <catch2/catch.hpp>
 

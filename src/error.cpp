@@ -3,25 +3,28 @@
 
 namespace rigstream {
 
+namespace {
+
+// Codes run 0, 1, 2, ... in list order, so that a value indexes the JavaScript ERROR_CODES array
+// and kErrorCodeCount bounds them.
+constexpr bool codes_are_consecutive() {
+  int32_t next = 0;
+  bool consecutive = true;
+#define RIGSTREAM_X_CHECK(value, name, upper) consecutive = consecutive && (value) == next++;
+  RIGSTREAM_ERROR_CODES(RIGSTREAM_X_CHECK)
+#undef RIGSTREAM_X_CHECK
+  return consecutive && next == kErrorCodeCount;
+}
+static_assert(codes_are_consecutive(), "RIGSTREAM_ERROR_CODES must number its codes 0, 1, 2, ...");
+
+}  // namespace
+
 const char* error_code_name(ErrorCode code) noexcept {
   switch (code) {
-    case ErrorCode::ok: return "OK";
-    case ErrorCode::input_too_large: return "INPUT_TOO_LARGE";
-    case ErrorCode::json_syntax: return "JSON_SYNTAX";
-    case ErrorCode::missing_key: return "MISSING_KEY";
-    case ErrorCode::wrong_type: return "WRONG_TYPE";
-    case ErrorCode::bad_value: return "BAD_VALUE";
-    case ErrorCode::unsupported_version: return "UNSUPPORTED_VERSION";
-    case ErrorCode::bad_frame_range: return "BAD_FRAME_RANGE";
-    case ErrorCode::count_mismatch: return "COUNT_MISMATCH";
-    case ErrorCode::limit_exceeded: return "LIMIT_EXCEEDED";
-    case ErrorCode::base64_invalid: return "BASE64_INVALID";
-    case ErrorCode::zfp_bad_magic: return "ZFP_BAD_MAGIC";
-    case ErrorCode::zfp_bad_header: return "ZFP_BAD_HEADER";
-    case ErrorCode::zfp_truncated: return "ZFP_TRUNCATED";
-    case ErrorCode::zfp_trailing_data: return "ZFP_TRAILING_DATA";
-    case ErrorCode::out_of_memory: return "OUT_OF_MEMORY";
-    case ErrorCode::invalid_argument: return "INVALID_ARGUMENT";
+#define RIGSTREAM_X_NAME(value, name, upper) \
+  case ErrorCode::name: return #upper;
+    RIGSTREAM_ERROR_CODES(RIGSTREAM_X_NAME)
+#undef RIGSTREAM_X_NAME
   }
   // Values cast from integers outside the enum (the C ABI passes plain int32).
   return "UNKNOWN";

@@ -9,30 +9,21 @@
 #include <string>
 #include <utility>
 
+#include "rigstream/codes.h"
+
 namespace rigstream {
 
+// The codes of RIGSTREAM_ERROR_CODES (rigstream/codes.h, where each one is explained).
 enum class ErrorCode : int32_t {
-  ok = 0,
-  // input as a whole
-  input_too_large = 1,      // more bytes than Limits::max_input_bytes
-  json_syntax = 2,          // not well-formed JSON (or not UTF-8)
-  // segment structure
-  missing_key = 3,          // a required key is absent
-  wrong_type = 4,           // a key holds the wrong JSON type
-  bad_value = 5,            // a value of the right type is out of its domain (negative count, ...)
-  unsupported_version = 6,  // "version" is not 0.3.x
-  bad_frame_range = 7,      // endFrame < startFrame, or a rig's range outside the header's
-  count_mismatch = 8,       // a field's value count differs from what the JSON implies
-  limit_exceeded = 9,       // a count exceeds a configured Limits cap
-  // field payloads
-  base64_invalid = 10,      // bad character, bad padding or bad length
-  zfp_bad_magic = 11,       // stream lacks the zfp magic and no header-less parameters apply
-  zfp_bad_header = 12,      // corrupt or unsupported zfp header field (type, dims, mode)
-  zfp_truncated = 13,       // stream ends before its last block
-  zfp_trailing_data = 14,   // bytes beyond the final 64-bit stream word
-  out_of_memory = 15,       // allocation failed (after all limits passed)
-  invalid_argument = 16,    // API misuse: null pointer, bad option
+#define RIGSTREAM_X_ENUMERATOR(value, name, upper) name = value,
+  RIGSTREAM_ERROR_CODES(RIGSTREAM_X_ENUMERATOR)
+#undef RIGSTREAM_X_ENUMERATOR
 };
+
+// Number of codes: they run from 0 (ok) to kErrorCodeCount - 1.
+#define RIGSTREAM_X_COUNT(value, name, upper) +1
+constexpr int32_t kErrorCodeCount = 0 RIGSTREAM_ERROR_CODES(RIGSTREAM_X_COUNT);
+#undef RIGSTREAM_X_COUNT
 
 // Stable upper-snake-case name of a code ("ZFP_TRUNCATED"); "UNKNOWN" for values outside the enum.
 const char* error_code_name(ErrorCode code) noexcept;

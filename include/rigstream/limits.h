@@ -1,22 +1,26 @@
 // rigstream/limits.h — resource caps applied to untrusted input before anything is allocated.
 //
 // Every count read from a segment (rigs, frames, joints, values, bytes) is checked against these
-// with overflow-safe arithmetic before it is used. Defaults suit a live sports feed (23 rigs,
-// a few seconds per segment) with generous headroom; callers may raise or lower any of them.
+// with overflow-safe arithmetic before it is used. The members, their types and defaults are the
+// entries of RIGSTREAM_LIMITS (rigstream/codes.h), which also numbers them for the C ABI and names
+// them for JavaScript; callers may raise or lower any of them.
 #pragma once
 
 #include <cstdint>
 
+#include "rigstream/codes.h"
+
 namespace rigstream {
 
 struct Limits {
-  uint64_t max_input_bytes = 256ull << 20;       // whole segment JSON
-  uint32_t max_rigs = 100000;                     // rigs in one segment
-  uint64_t max_frames = 1ull << 20;               // frames in one segment (about 9.7 h at 30 fps)
-  uint32_t max_joints = 1024;                     // numRot, numOff, numLen each
-  uint64_t max_values_per_field = 64ull << 20;    // decoded floats in one field
-  uint64_t max_total_values = 128ull << 20;       // decoded floats in one segment (512 MiB)
-  uint32_t max_json_depth = 64;                   // nesting of objects/arrays (root object = 1)
+#define RIGSTREAM_X_MEMBER(index, member, js_name, upper, type, value) type member = value;
+  RIGSTREAM_LIMITS(RIGSTREAM_X_MEMBER)
+#undef RIGSTREAM_X_MEMBER
 };
+
+// Number of caps: indices run from 0 to kLimitCount - 1.
+#define RIGSTREAM_X_COUNT(index, member, js_name, upper, type, value) +1
+constexpr int kLimitCount = 0 RIGSTREAM_LIMITS(RIGSTREAM_X_COUNT);
+#undef RIGSTREAM_X_COUNT
 
 }  // namespace rigstream

@@ -1,5 +1,8 @@
-// rigstream/pose.h — humanoid pose maths: the skeleton of DESIGN.md ("Skeleton and pose"),
-// sampling between frames, forward kinematics and skinning matrices.
+// rigstream/pose.h — humanoid pose maths: the skeleton (docs/skeleton.md), sampling between
+// frames, forward kinematics and skinning matrices.
+//
+// These tables are the one copy of the skeleton: tools/gen/js_constants.cpp prints them for the
+// JavaScript player, so a change here reaches it without retyping.
 //
 // Everything here works on plain float arrays (quaternions as x,y,z,w; vectors as x,y,z;
 // matrices as 16 floats, column-major as WebGL and three.js expect), so the same functions can be
@@ -39,8 +42,28 @@ void rest_rotation(int joint, float out_xyzw[4]) noexcept;
 extern const float kDefaultBoneLength[kJointCount];
 
 // The model's default offsets: hips (0 right, 1 left) in the pelvis frame W_0, shoulders
-// (2 right, 3 left) in the spine4 frame W_11, both from DESIGN.md's formulas.
+// (2 right, 3 left) in the spine4 frame W_11 (docs/skeleton.md, "Positions").
 extern const float kDefaultOffset[kOffsetCount][3];
+
+// Per boneOff entry k: the joint it places, the joint whose world rotation W frames the default
+// offset d_k, and the joint whose position it is added to. P_joint = P_base + boneOff[k], or
+// P_base + W_frame * d_k without offsets: hips hang from the pelvis, shoulders from baseNeck in
+// the spine4 frame.
+inline constexpr int8_t kOffsetJoint[kOffsetCount] = {kRHip, kLHip, kRShoulder, kLShoulder};
+inline constexpr int8_t kOffsetFrameJoint[kOffsetCount] = {kPelvis, kPelvis, kSpine4, kSpine4};
+inline constexpr int8_t kOffsetBaseJoint[kOffsetCount] = {kPelvis, kPelvis, kBaseNeck, kBaseNeck};
+
+// The boneOff entry that places `joint`, or -1 for a joint placed along its parent's bone
+// (P_j = P_parent + W_parent * len_parent * kBoneAxis).
+int offset_index(int joint) noexcept;
+
+// Every bone runs along +Y of its joint's frame.
+inline constexpr float kBoneAxis[3] = {0, 1, 0};
+
+// The order forward kinematics places joints in, so that every position's inputs come first:
+// baseNeck (18) before the shoulders (12, 15) that hang from it.
+inline constexpr int8_t kPositionOrder[kJointCount] = {
+    0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 18, 19, 12, 13, 14, 15, 16, 17};
 
 // Unit quaternion of `in`; the identity when `in` is zero-length or not finite. in may equal out.
 void normalize_quat(const float in[4], float out[4]) noexcept;
@@ -58,9 +81,9 @@ struct RigFrame {
   const float* len = nullptr;  // 20 bone lengths, or nullptr for model defaults
 };
 
-// Forward kinematics of DESIGN.md: world rotations W_i (x,y,z,w; optional, nullptr to skip) and
-// joint positions P_i (x,y,z) of the 20 joints. Returns false (writing nothing) when loc or rot
-// is null.
+// Forward kinematics (docs/skeleton.md): world rotations W_i (x,y,z,w; optional, nullptr to skip)
+// and joint positions P_i (x,y,z) of the 20 joints. Returns false (writing nothing) when loc or
+// rot is null.
 bool forward_kinematics(const RigFrame& frame, float positions[kJointCount * 3],
                         float world_rotations[kJointCount * 4]) noexcept;
 
@@ -80,12 +103,15 @@ struct RigTrack {
   const float* loc = nullptr;  // frames*3
   const float* rot = nullptr;  // frames*numRot*4 (may be null when numRot == 0)
   const float* off = nullptr;  // frames*numOff*3 (may be null when numOff == 0)
+  // How many leading offsets of each frame sample() writes (min with numOff): a caller that needs
+  // only the 4 humanoid offsets of a rig with more samples them without a buffer for the rest.
+  uint32_t offSampled = UINT32_MAX;
 };
 
 // Samples a track at fractional frame `t` (0 = its first frame), clamped to [0, frames-1]:
 // loc and offsets interpolate linearly, rotations with slerp. Outputs: loc 3, rot numRot*4,
-// off numOff*3 (each may be null to skip). Returns false when frames == 0, loc is null, a
-// non-empty field has a null pointer, or t is NaN.
+// off min(numOff, offSampled)*3 (each may be null to skip). Returns false when frames == 0, loc
+// is null, a non-empty field has a null pointer, or t is NaN.
 bool sample(const RigTrack& track, double t, float* out_loc, float* out_rot, float* out_off) noexcept;
 
 // The model's bind pose (T-pose, pelvis at the origin) as 20 world matrices, for bone lengths

@@ -5,7 +5,7 @@
  * other language bindings link against natively.
  *
  * Conventions
- * - Status codes are int32_t values of rigstream::ErrorCode (include/rigstream/error.h): 0 is
+ * - Status codes are int32_t values of rigstream::ErrorCode (include/rigstream/codes.h): 0 is
  *   success; rs_error_code_name() gives the stable upper-snake name ("ZFP_TRUNCATED").
  * - Objects are opaque handles: an rs_decoder holds options and the last error; an rs_segment
  *   holds one decoded segment. Every handle is freed by its own function; freeing NULL is a no-op.
@@ -29,6 +29,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rigstream/codes.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -39,46 +41,37 @@ extern "C" {
 typedef struct rs_decoder rs_decoder;
 typedef struct rs_segment rs_segment;
 
-/* Status codes (the values of rigstream::ErrorCode; see error.h for what each means). */
-enum {
-  RS_OK = 0,
-  RS_INPUT_TOO_LARGE = 1,
-  RS_JSON_SYNTAX = 2,
-  RS_MISSING_KEY = 3,
-  RS_WRONG_TYPE = 4,
-  RS_BAD_VALUE = 5,
-  RS_UNSUPPORTED_VERSION = 6,
-  RS_BAD_FRAME_RANGE = 7,
-  RS_COUNT_MISMATCH = 8,
-  RS_LIMIT_EXCEEDED = 9,
-  RS_BASE64_INVALID = 10,
-  RS_ZFP_BAD_MAGIC = 11,
-  RS_ZFP_BAD_HEADER = 12,
-  RS_ZFP_TRUNCATED = 13,
-  RS_ZFP_TRAILING_DATA = 14,
-  RS_OUT_OF_MEMORY = 15,
-  RS_INVALID_ARGUMENT = 16
-};
+/* The constants below are generated from the lists of rigstream/codes.h, the one place each is
+ * written (the C++ enums and the JavaScript constants come from the same lists). */
 
-/* The float fields of a rig, in arena order. */
-enum { RS_FIELD_LOC = 0, RS_FIELD_BONE_ROT = 1, RS_FIELD_BONE_OFF = 2, RS_FIELD_BONE_LEN = 3 };
+/* Status codes: RS_OK = 0, RS_INPUT_TOO_LARGE = 1, ..., RS_ZFP_TRUNCATED = 13, ...,
+ * RS_INVALID_ARGUMENT = 16 (the values of rigstream::ErrorCode; see codes.h for each one). */
+#define RS_X_STATUS_(value, name, upper) RS_##upper = value,
+enum { RIGSTREAM_ERROR_CODES(RS_X_STATUS_) };
+#undef RS_X_STATUS_
 
-/* A rig's strings. */
-enum { RS_STRING_ID = 0, RS_STRING_TYPE = 1, RS_STRING_NAME = 2 };
+/* The float fields of a rig, in arena order: RS_FIELD_LOC = 0, RS_FIELD_BONE_ROT = 1,
+ * RS_FIELD_BONE_OFF = 2, RS_FIELD_BONE_LEN = 3. */
+#define RS_X_FIELD_(index, name, upper) RS_FIELD_##upper = index,
+enum { RIGSTREAM_FIELDS(RS_X_FIELD_) };
+#undef RS_X_FIELD_
 
-/* A rig's joint counts. */
-enum { RS_NUM_ROT = 0, RS_NUM_OFF = 1, RS_NUM_LEN = 2 };
+/* A rig's strings: RS_STRING_ID = 0, RS_STRING_TYPE = 1, RS_STRING_NAME = 2. */
+#define RS_X_STRING_(index, name, upper) RS_STRING_##upper = index,
+enum { RIGSTREAM_RIG_STRINGS(RS_X_STRING_) };
+#undef RS_X_STRING_
 
-/* The resource caps of rigstream::Limits (limits.h), by index. */
-enum {
-  RS_LIMIT_MAX_INPUT_BYTES = 0,
-  RS_LIMIT_MAX_RIGS = 1,
-  RS_LIMIT_MAX_FRAMES = 2,
-  RS_LIMIT_MAX_JOINTS = 3,
-  RS_LIMIT_MAX_VALUES_PER_FIELD = 4,
-  RS_LIMIT_MAX_TOTAL_VALUES = 5,
-  RS_LIMIT_MAX_JSON_DEPTH = 6
-};
+/* A rig's joint counts: RS_NUM_ROT = 0, RS_NUM_OFF = 1, RS_NUM_LEN = 2. */
+#define RS_X_NUM_(index, name, upper) RS_##upper = index,
+enum { RIGSTREAM_RIG_NUMS(RS_X_NUM_) };
+#undef RS_X_NUM_
+
+/* The resource caps of rigstream::Limits (limits.h), by index: RS_LIMIT_MAX_INPUT_BYTES = 0,
+ * RS_LIMIT_MAX_RIGS, RS_LIMIT_MAX_FRAMES, RS_LIMIT_MAX_JOINTS, RS_LIMIT_MAX_VALUES_PER_FIELD,
+ * RS_LIMIT_MAX_TOTAL_VALUES, RS_LIMIT_MAX_JSON_DEPTH = 6. */
+#define RS_X_LIMIT_(index, member, js_name, upper, type, value) RS_LIMIT_##upper = index,
+enum { RIGSTREAM_LIMITS(RS_X_LIMIT_) };
+#undef RS_X_LIMIT_
 
 /* ---- library ----------------------------------------------------------------------------- */
 
@@ -187,7 +180,7 @@ const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, 
 /* ---- pose (humanoids) --------------------------------------------------------------------- */
 
 /* Poses a humanoid rig (numRot == 20) at an absolute, possibly fractional `frame`, clamped to the
- * rig's range, with the maths of include/rigstream/pose.h (DESIGN.md "Skeleton and pose"): the
+ * rig's range, with the maths of include/rigstream/pose.h (docs/skeleton.md): the
  * rig's fields are sampled (linear for loc and offsets, slerp on the shorter arc for rotations),
  * then forward kinematics writes the 20 joints' world positions (60 floats, x,y,z in seed order)
  * to `positions` and, when `world_rotations` is not NULL, their world rotations (80 floats,

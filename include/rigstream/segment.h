@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "rigstream/buffer.h"
+#include "rigstream/codes.h"
 #include "rigstream/error.h"
 #include "rigstream/limits.h"
 #include "rigstream/zfp_decoder.h"
@@ -35,9 +36,34 @@ struct FieldInfo {
   zfp::Header header;
 };
 
-enum class Field : uint8_t { loc = 0, boneRot = 1, boneOff = 2, boneLen = 3 };
-constexpr int kFieldCount = 4;
+// The entries of RIGSTREAM_FIELDS (rigstream/codes.h), in arena order.
+enum class Field : uint8_t {
+#define RIGSTREAM_X_ENUMERATOR(index, name, upper) name = index,
+  RIGSTREAM_FIELDS(RIGSTREAM_X_ENUMERATOR)
+#undef RIGSTREAM_X_ENUMERATOR
+};
+#define RIGSTREAM_X_COUNT(index, name, upper) +1
+constexpr int kFieldCount = 0 RIGSTREAM_FIELDS(RIGSTREAM_X_COUNT);
+#undef RIGSTREAM_X_COUNT
 const char* field_name(Field field) noexcept;  // "loc", "boneRot", "boneOff", "boneLen"
+
+// How many values a field must hold (docs/format.md, format decision 3): loc frames*3, boneRot
+// frames*numRot*4, boneOff frames*numOff*3, boneLen numLen (once, not per frame). Stores it in
+// `count` and returns true, or returns false when the product does not fit 64 bits (no such
+// field can exist). The only statement of this rule: decoder, dump reader and fuzz checks use it.
+constexpr bool expected_value_count(Field field, uint64_t frames, uint32_t numRot, uint32_t numOff,
+                                    uint32_t numLen, uint64_t& count) noexcept {
+  uint64_t per_frame = 0;
+  switch (field) {
+    case Field::loc: per_frame = 3; break;
+    case Field::boneRot: per_frame = uint64_t{numRot} * 4; break;
+    case Field::boneOff: per_frame = uint64_t{numOff} * 3; break;
+    case Field::boneLen: count = numLen; return true;
+  }
+  if (per_frame != 0 && frames > UINT64_MAX / per_frame) return false;
+  count = frames * per_frame;
+  return true;
+}
 
 struct Rig {
   std::string id, type, name;
@@ -54,6 +80,11 @@ struct Rig {
   const FieldRange& field(Field f) const { return fields[static_cast<int>(f)]; }
 };
 
+// expected_value_count() for a decoded rig's frame range and joint counts.
+inline bool expected_value_count(Field field, const Rig& rig, uint64_t& count) noexcept {
+  return expected_value_count(field, rig.frame_count(), rig.numRot, rig.numOff, rig.numLen, count);
+}
+
 struct Segment {
   std::string version;
   int64_t startFrame = 0, endFrame = 0;
@@ -66,7 +97,7 @@ struct Segment {
 
 struct DecodeOptions {
   Limits limits;
-  bool strict_version = true;  // false: accept any version string (DESIGN.md, format decision 5)
+  bool strict_version = true;  // false: accept any version string (docs/format.md, decision 5)
 };
 
 // Parses and decodes a whole segment. `json` need not be NUL-terminated or padded.

@@ -47,7 +47,7 @@ struct Header {
 // parameters outside zfp's ranges, a value count above `max_values`).
 Result<Header> read_header(const uint8_t* data, size_t size, uint64_t max_values);
 
-// A header for a stream without one (DESIGN.md, header-less extension): a 1D field of `count`
+// A header for a stream without one (docs/format.md, "Header-less streams"): a 1D field of `count`
 // values with the given parameters, decoded from bit 0.
 Header headerless(ScalarType type, uint64_t count, const Params& params);
 

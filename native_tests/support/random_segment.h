@@ -124,7 +124,7 @@ inline bool random_shape(Rng& rng, uint64_t count, uint32_t dims, size_t size[4]
   return rest <= limit;
 }
 
-// The shape: the "natural" layouts of DESIGN.md half of the time, else any factorisation.
+// The shape: the "natural" layouts (docs/format.md, decision 2) half of the time, else any factorisation.
 inline void choose_shape(Rng& rng, uint64_t components, uint64_t frames, uint32_t joint_width,
                          RandomFieldRecipe& recipe) {
   const uint64_t count = components * frames;

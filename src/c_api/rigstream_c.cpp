@@ -8,8 +8,10 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #if defined(__EMSCRIPTEN__) || defined(__GLIBC__)
@@ -44,7 +46,22 @@ constexpr double kMaxFloatCount =
         ? static_cast<double>(SIZE_MAX / sizeof(float))
         : kMaxExactInteger;
 
-int32_t code_of(ErrorCode code) { return static_cast<int32_t>(code); }
+constexpr int32_t code_of(ErrorCode code) { return static_cast<int32_t>(code); }
+
+// The C enums and the C++ ones expand the same lists of rigstream/codes.h; these prove it.
+#define RS_X_SAME_CODE(value, name, upper) \
+  static_assert(RS_##upper == code_of(ErrorCode::name) && RS_##upper == (value), #upper);
+RIGSTREAM_ERROR_CODES(RS_X_SAME_CODE)
+#undef RS_X_SAME_CODE
+#define RS_X_SAME_FIELD(index, name, upper) \
+  static_assert(RS_FIELD_##upper == static_cast<int>(rigstream::Field::name), #upper);
+RIGSTREAM_FIELDS(RS_X_SAME_FIELD)
+#undef RS_X_SAME_FIELD
+#define RS_X_SAME_LIMIT(index, member, js_name, upper, type, default_value)                    \
+  static_assert(RS_LIMIT_##upper == (index) &&                                              \
+                    std::is_same<decltype(rigstream::Limits::member), type>::value, #upper);
+RIGSTREAM_LIMITS(RS_X_SAME_LIMIT)
+#undef RS_X_SAME_LIMIT
 
 const char* string_out(const std::string& text, size_t* length) {
   if (length) *length = text.size();
@@ -74,6 +91,25 @@ bool whole_in_range(double value, double max) {
   return std::isfinite(value) && value >= 0 && value <= max && std::floor(value) == value;
 }
 
+// The largest value the ABI accepts for a cap, before the cap's own type bounds it further.
+double limit_ceiling(int32_t limit) {
+  switch (limit) {
+    case RS_LIMIT_MAX_JSON_DEPTH: return kMaxJsonDepth;
+    case RS_LIMIT_MAX_VALUES_PER_FIELD:
+    case RS_LIMIT_MAX_TOTAL_VALUES: return kMaxFloatCount;
+    default: return kMaxExactInteger;
+  }
+}
+
+// Stores `value` in a cap when it is a whole number in [0, min(ceiling, the cap type's maximum)].
+template <class T>
+int32_t assign_limit(T& cap, double value, double ceiling) {
+  const double type_max = static_cast<double>(std::numeric_limits<T>::max());
+  if (!whole_in_range(value, ceiling < type_max ? ceiling : type_max)) return RS_INVALID_ARGUMENT;
+  cap = static_cast<T>(value);
+  return RS_OK;
+}
+
 // Runs decode_segment and stores the outcome; a native bad_alloc becomes out_of_memory.
 int32_t decode_into(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out) {
   rigstream::Result<rigstream::Segment> result = decoder->decoder.decode(data, size);
@@ -91,48 +127,32 @@ int32_t decode_into(rs_decoder* decoder, const uint8_t* data, size_t size, rs_se
   return code_of(ErrorCode::ok);
 }
 
-// The first 4 offsets of a rig at local frame t, interpolated like pose::sample (t clamped to
-// [0, frames-1]). Done here rather than through pose::sample so that a rig with more offsets
-// needs no buffer: posing never allocates, so it never grows (and detaches) WASM memory.
-void sample_first_offsets(const float* off, uint32_t numOff, uint64_t frames, double t,
-                          float out[rigstream::pose::kOffsetCount * 3]) {
-  const double last = static_cast<double>(frames - 1);
-  const double clamped = t < 0 ? 0 : (t > last ? last : t);
-  const uint64_t f0 = static_cast<uint64_t>(clamped);
-  const uint64_t f1 = f0 + 1 < frames ? f0 + 1 : f0;
-  const float u = static_cast<float>(clamped - static_cast<double>(f0));
-  const uint64_t stride = 3ull * numOff;
-  for (int i = 0; i < rigstream::pose::kOffsetCount * 3; ++i) {
-    const float a = off[stride * f0 + i];
-    const float b = off[stride * f1 + i];
-    out[i] = a + u * (b - a);
-  }
-}
-
 // Samples one rig at local frame t (pose::sample) and runs forward kinematics on the result.
+// Only the first 4 offsets are sampled, into a stack buffer: posing never allocates, so it never
+// grows (and detaches) WASM memory.
 int32_t pose_rig(const rigstream::Segment& segment, const rigstream::Rig& rig, double t,
                  float* positions, float* world_rotations) {
   namespace pose = rigstream::pose;
+  using rigstream::Field;
+  const bool has_offsets = rig.numOff >= static_cast<uint32_t>(pose::kOffsetCount);
   pose::RigTrack track;
   track.frames = rig.frame_count();
   track.numRot = rig.numRot;
-  track.loc = segment.data(rig.field(rigstream::Field::loc));
-  track.rot = segment.data(rig.field(rigstream::Field::boneRot));
+  track.numOff = rig.numOff;
+  track.loc = segment.data(rig.field(Field::loc));
+  track.rot = segment.data(rig.field(Field::boneRot));
+  track.off = segment.data(rig.field(Field::boneOff));
+  track.offSampled = pose::kOffsetCount;
   float loc[3];
   float rot[pose::kJointCount * 4];
-  if (!pose::sample(track, t, loc, rot, nullptr)) return RS_INVALID_ARGUMENT;
   float off[pose::kOffsetCount * 3];
-  const bool has_offsets = rig.numOff >= static_cast<uint32_t>(pose::kOffsetCount);
-  if (has_offsets) {
-    sample_first_offsets(segment.data(rig.field(rigstream::Field::boneOff)), rig.numOff,
-                         track.frames, t, off);
-  }
+  if (!pose::sample(track, t, loc, rot, has_offsets ? off : nullptr)) return RS_INVALID_ARGUMENT;
   pose::RigFrame frame;
   frame.loc = loc;
   frame.rot = rot;
   frame.off = has_offsets ? off : nullptr;
   frame.len = rig.numLen >= static_cast<uint32_t>(pose::kJointCount)
-                  ? segment.data(rig.field(rigstream::Field::boneLen)) : nullptr;
+                  ? segment.data(rig.field(Field::boneLen)) : nullptr;
   return pose::forward_kinematics(frame, positions, world_rotations) ? RS_OK : RS_INVALID_ARGUMENT;
 }
 
@@ -143,7 +163,7 @@ extern "C" {
 uint32_t rs_abi_version(void) { return RS_ABI_VERSION; }
 
 const char* rs_error_code_name(int32_t code) {
-  if (code < 0 || code > code_of(ErrorCode::invalid_argument)) return "UNKNOWN";
+  if (code < 0 || code >= rigstream::kErrorCodeCount) return "UNKNOWN";
   return rigstream::error_code_name(static_cast<ErrorCode>(code));
 }
 
@@ -168,38 +188,13 @@ void rs_decoder_destroy(rs_decoder* decoder) { delete decoder; }
 int32_t rs_decoder_set_limit(rs_decoder* decoder, int32_t limit, double value) {
   if (!decoder) return RS_INVALID_ARGUMENT;
   rigstream::Limits& limits = decoder->decoder.options().limits;
-  const double u32_max = 4294967295.0;
+  const double ceiling = limit_ceiling(limit);
   switch (limit) {
-    case RS_LIMIT_MAX_INPUT_BYTES:
-      if (!whole_in_range(value, kMaxExactInteger)) return RS_INVALID_ARGUMENT;
-      limits.max_input_bytes = static_cast<uint64_t>(value);
-      return RS_OK;
-    case RS_LIMIT_MAX_RIGS:
-      if (!whole_in_range(value, u32_max)) return RS_INVALID_ARGUMENT;
-      limits.max_rigs = static_cast<uint32_t>(value);
-      return RS_OK;
-    case RS_LIMIT_MAX_FRAMES:
-      if (!whole_in_range(value, kMaxExactInteger)) return RS_INVALID_ARGUMENT;
-      limits.max_frames = static_cast<uint64_t>(value);
-      return RS_OK;
-    case RS_LIMIT_MAX_JOINTS:
-      if (!whole_in_range(value, u32_max)) return RS_INVALID_ARGUMENT;
-      limits.max_joints = static_cast<uint32_t>(value);
-      return RS_OK;
-    case RS_LIMIT_MAX_VALUES_PER_FIELD:
-      if (!whole_in_range(value, kMaxFloatCount)) return RS_INVALID_ARGUMENT;
-      limits.max_values_per_field = static_cast<uint64_t>(value);
-      return RS_OK;
-    case RS_LIMIT_MAX_TOTAL_VALUES:
-      if (!whole_in_range(value, kMaxFloatCount)) return RS_INVALID_ARGUMENT;
-      limits.max_total_values = static_cast<uint64_t>(value);
-      return RS_OK;
-    case RS_LIMIT_MAX_JSON_DEPTH:
-      if (!whole_in_range(value, kMaxJsonDepth)) return RS_INVALID_ARGUMENT;
-      limits.max_json_depth = static_cast<uint32_t>(value);
-      return RS_OK;
-    default:
-      return RS_INVALID_ARGUMENT;
+#define RS_X_SET(index, member, js_name, upper, type, default_value) \
+  case RS_LIMIT_##upper: return assign_limit(limits.member, value, ceiling);
+    RIGSTREAM_LIMITS(RS_X_SET)
+#undef RS_X_SET
+    default: return RS_INVALID_ARGUMENT;
   }
 }
 
@@ -207,13 +202,10 @@ double rs_decoder_get_limit(const rs_decoder* decoder, int32_t limit) {
   if (!decoder) return -1;
   const rigstream::Limits& limits = decoder->decoder.options().limits;
   switch (limit) {
-    case RS_LIMIT_MAX_INPUT_BYTES: return static_cast<double>(limits.max_input_bytes);
-    case RS_LIMIT_MAX_RIGS: return limits.max_rigs;
-    case RS_LIMIT_MAX_FRAMES: return static_cast<double>(limits.max_frames);
-    case RS_LIMIT_MAX_JOINTS: return limits.max_joints;
-    case RS_LIMIT_MAX_VALUES_PER_FIELD: return static_cast<double>(limits.max_values_per_field);
-    case RS_LIMIT_MAX_TOTAL_VALUES: return static_cast<double>(limits.max_total_values);
-    case RS_LIMIT_MAX_JSON_DEPTH: return limits.max_json_depth;
+#define RS_X_GET(index, member, js_name, upper, type, default_value) \
+  case RS_LIMIT_##upper: return static_cast<double>(limits.member);
+    RIGSTREAM_LIMITS(RS_X_GET)
+#undef RS_X_GET
     default: return -1;
   }
 }
@@ -295,9 +287,10 @@ const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, 
   const rigstream::Rig* r = rig_at(segment, rig);
   if (!r) return empty_string(length);
   switch (which) {
-    case RS_STRING_ID: return string_out(r->id, length);
-    case RS_STRING_TYPE: return string_out(r->type, length);
-    case RS_STRING_NAME: return string_out(r->name, length);
+#define RS_X_STRING(index, name, upper) \
+  case RS_STRING_##upper: return string_out(r->name, length);
+    RIGSTREAM_RIG_STRINGS(RS_X_STRING)
+#undef RS_X_STRING
     default: return empty_string(length);
   }
 }
@@ -316,9 +309,10 @@ uint32_t rs_rig_num(const rs_segment* segment, size_t rig, int32_t which) {
   const rigstream::Rig* r = rig_at(segment, rig);
   if (!r) return 0;
   switch (which) {
-    case RS_NUM_ROT: return r->numRot;
-    case RS_NUM_OFF: return r->numOff;
-    case RS_NUM_LEN: return r->numLen;
+#define RS_X_NUM(index, name, upper) \
+  case RS_##upper: return r->name;
+    RIGSTREAM_RIG_NUMS(RS_X_NUM)
+#undef RS_X_NUM
     default: return 0;
   }
 }

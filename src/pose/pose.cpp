@@ -1,4 +1,4 @@
-// Humanoid pose maths (rigstream/pose.h) with GLM. Formulas: DESIGN.md "Skeleton and pose".
+// Humanoid pose maths (rigstream/pose.h) with GLM. Formulas: docs/skeleton.md.
 #include "rigstream/pose.h"
 
 #include <cmath>
@@ -37,21 +37,7 @@ glm::quat rest(int joint) {
   }
 }
 
-// Joints in an order where every position's inputs come first: baseNeck (18) before the
-// shoulders (12, 15) that hang off it.
-constexpr int kPositionOrder[kJointCount] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 18, 19,
-                                             12, 13, 14, 15, 16, 17};
-
-// Which boneOff entry places a joint (-1: placed along its parent's bone).
-int offset_index(int joint) {
-  switch (joint) {
-    case kRHip: return 0;
-    case kLHip: return 1;
-    case kRShoulder: return 2;
-    case kLShoulder: return 3;
-    default: return -1;
-  }
-}
+static_assert(kBoneAxis[0] == 0 && kBoneAxis[1] == 1 && kBoneAxis[2] == 0, "fk() writes +Y bones");
 
 void fk(const RigFrame& f, glm::quat world[kJointCount], glm::vec3 pos[kJointCount]) {
   const float* len = f.len ? f.len : kDefaultBoneLength;
@@ -66,14 +52,13 @@ void fk(const RigFrame& f, glm::quat world[kJointCount], glm::vec3 pos[kJointCou
     }
     const int o = offset_index(j);
     if (o >= 0) {
-      const int base = o < 2 ? kPelvis : kBaseNeck;
-      const int frame_joint = o < 2 ? kPelvis : kSpine4;
-      pos[j] = pos[base] + (f.off ? load_vec(f.off + 3 * o)
-                                  : world[frame_joint] * load_vec(kDefaultOffset[o]));
+      pos[j] = pos[kOffsetBaseJoint[o]] +
+               (f.off ? load_vec(f.off + 3 * o)
+                      : world[kOffsetFrameJoint[o]] * load_vec(kDefaultOffset[o]));
       continue;
     }
     const int p = kParents[j];
-    pos[j] = pos[p] + world[p] * glm::vec3(0, len[p], 0);
+    pos[j] = pos[p] + world[p] * glm::vec3(0, len[p], 0);  // along kBoneAxis
   }
 }
 
@@ -89,6 +74,26 @@ glm::mat4 load_matrix(const float* in) {
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r) m[c][r] = in[4 * c + r];
   return m;
+}
+
+// The two frames around fractional frame t (clamped to [0, frames-1]) and the weight of the second.
+struct Between {
+  uint64_t f0 = 0, f1 = 0;
+  float u = 0;
+};
+
+Between between(uint64_t frames, double t) {
+  const double last = static_cast<double>(frames - 1);
+  const double clamped = t < 0 ? 0 : (t > last ? last : t);
+  Between at;
+  at.f0 = static_cast<uint64_t>(clamped);
+  at.f1 = at.f0 + 1 < frames ? at.f0 + 1 : at.f0;
+  at.u = static_cast<float>(clamped - static_cast<double>(at.f0));
+  return at;
+}
+
+void lerp(const float* a, const float* b, uint64_t n, float u, float* out) {
+  for (uint64_t i = 0; i < n; ++i) out[i] = a[i] + u * (b[i] - a[i]);
 }
 
 }  // namespace
@@ -118,6 +123,12 @@ const char* joint_name(int joint) noexcept {
 }
 
 void rest_rotation(int joint, float out_xyzw[4]) noexcept { store_quat(rest(joint), out_xyzw); }
+
+int offset_index(int joint) noexcept {
+  for (int o = 0; o < kOffsetCount; ++o)
+    if (kOffsetJoint[o] == joint) return o;
+  return -1;
+}
 
 void normalize_quat(const float in[4], float out[4]) noexcept {
   store_quat(normalized(load_quat(in)), out);
@@ -183,23 +194,18 @@ void local_from_world(const float world[kJointCount * 4], float local[kJointCoun
 bool sample(const RigTrack& track, double t, float* out_loc, float* out_rot, float* out_off) noexcept {
   if (track.frames == 0 || !track.loc || std::isnan(t)) return false;
   if ((track.numRot > 0 && !track.rot) || (track.numOff > 0 && !track.off)) return false;
-  const double last = static_cast<double>(track.frames - 1);
-  const double clamped = t < 0 ? 0 : (t > last ? last : t);
-  const uint64_t f0 = static_cast<uint64_t>(clamped);
-  const uint64_t f1 = f0 + 1 < track.frames ? f0 + 1 : f0;
-  const float u = static_cast<float>(clamped - static_cast<double>(f0));
-  auto lerp = [u](const float* a, const float* b, uint64_t n, float* out) {
-    for (uint64_t i = 0; i < n; ++i) out[i] = a[i] + u * (b[i] - a[i]);
-  };
-  if (out_loc) lerp(track.loc + 3 * f0, track.loc + 3 * f1, 3, out_loc);
-  if (out_off && track.numOff > 0) {
-    const uint64_t n = 3ull * track.numOff;
-    lerp(track.off + n * f0, track.off + n * f1, n, out_off);
+  const Between at = between(track.frames, t);
+  if (out_loc) lerp(track.loc + 3 * at.f0, track.loc + 3 * at.f1, 3, at.u, out_loc);
+  const uint32_t offsets = track.numOff < track.offSampled ? track.numOff : track.offSampled;
+  if (out_off && offsets > 0) {
+    const uint64_t stride = 3ull * track.numOff;
+    lerp(track.off + stride * at.f0, track.off + stride * at.f1, 3ull * offsets, at.u, out_off);
   }
   if (out_rot) {
-    const uint64_t n = 4ull * track.numRot;
+    const uint64_t stride = 4ull * track.numRot;
     for (uint32_t j = 0; j < track.numRot; ++j)
-      slerp(track.rot + n * f0 + 4 * j, track.rot + n * f1 + 4 * j, u, out_rot + 4 * j);
+      slerp(track.rot + stride * at.f0 + 4 * j, track.rot + stride * at.f1 + 4 * j, at.u,
+            out_rot + 4 * j);
   }
   return true;
 }

@@ -43,7 +43,7 @@ struct RawRig {
   bool has_id = false;
   std::string_view id, type, name;
   OptionalInt start_frame, end_frame;
-  uint32_t counts[3] = {0, 0, 0};  // numRot, numOff, numLen
+  uint32_t counts[3] = {0, 0, 0};  // numRot, numOff, numLen: RIGSTREAM_RIG_NUMS indices
   RawField fields[kFieldCount];
   ZfpSpec zfp;
 };

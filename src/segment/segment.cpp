@@ -121,29 +121,22 @@ struct Expected {
   std::string why;
 };
 
-Expected expected_values(Field field, const Rig& rig) {
-  const uint64_t frames = rig.frame_count();
-  Expected e;
-  uint64_t per_frame = 0;
+// The count expected_value_count() requires, in words for the error message.
+std::string count_words(Field field, const Rig& rig) {
+  const ull frames = rig.frame_count();
   switch (field) {
-    case Field::loc:
-      per_frame = 3;
-      e.why = format("%llu frames x 3", static_cast<ull>(frames));
-      break;
-    case Field::boneRot:
-      per_frame = uint64_t{rig.numRot} * 4;
-      e.why = format("%llu frames x %u rotations x 4", static_cast<ull>(frames), rig.numRot);
-      break;
-    case Field::boneOff:
-      per_frame = uint64_t{rig.numOff} * 3;
-      e.why = format("%llu frames x %u offsets x 3", static_cast<ull>(frames), rig.numOff);
-      break;
-    case Field::boneLen:
-      e.count = rig.numLen;
-      e.why = format("numLen %u", rig.numLen);
-      return e;
+    case Field::loc: return format("%llu frames x 3", frames);
+    case Field::boneRot: return format("%llu frames x %u rotations x 4", frames, rig.numRot);
+    case Field::boneOff: return format("%llu frames x %u offsets x 3", frames, rig.numOff);
+    case Field::boneLen: return format("numLen %u", rig.numLen);
   }
-  e.overflow = __builtin_mul_overflow(frames, per_frame, &e.count);
+  return {};
+}
+
+Expected expected_values(Field field, const Rig& rig) {
+  Expected e;
+  e.overflow = !expected_value_count(field, rig, e.count);
+  e.why = count_words(field, rig);
   return e;
 }
 
@@ -249,12 +242,12 @@ Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, size_t index, const
     return make_error(ErrorCode::bad_value, path + ".id",
                       "\"" + std::string(raw.id) + "\" is already the id of an earlier rig");
   Rig rig;
-  rig.id.assign(raw.id);
-  rig.type.assign(raw.type);
-  rig.name.assign(raw.name);
-  rig.numRot = raw.counts[0];
-  rig.numOff = raw.counts[1];
-  rig.numLen = raw.counts[2];
+#define RIGSTREAM_X_STRING(index, name, upper) rig.name.assign(raw.name);
+  RIGSTREAM_RIG_STRINGS(RIGSTREAM_X_STRING)
+#undef RIGSTREAM_X_STRING
+#define RIGSTREAM_X_NUM(index, name, upper) rig.name = raw.counts[index];
+  RIGSTREAM_RIG_NUMS(RIGSTREAM_X_NUM)
+#undef RIGSTREAM_X_NUM
   if (Error e = check_rig_range(raw, path, seg, rig); failed(e)) return e;
   for (int f = 0; f < kFieldCount; ++f)
     if (Error e = plan_field(static_cast<Field>(f), raw, seg_raw, path, limits, rig, plan);
@@ -331,10 +324,10 @@ Error iterate_error(simdjson::error_code code) {
 
 const char* field_name(Field field) noexcept {
   switch (field) {
-    case Field::loc: return "loc";
-    case Field::boneRot: return "boneRot";
-    case Field::boneOff: return "boneOff";
-    case Field::boneLen: return "boneLen";
+#define RIGSTREAM_X_NAME(index, name, upper) \
+  case Field::name: return #name;
+    RIGSTREAM_FIELDS(RIGSTREAM_X_NAME)
+#undef RIGSTREAM_X_NAME
   }
   return "unknown";
 }

@@ -1,4 +1,4 @@
-// rigstream dump FILE|- : the decoded segment as JSON (DESIGN.md fixes the format; outside tests
+// rigstream dump FILE|- : the decoded segment as JSON (docs/cli.md fixes the format; outside tests
 // depend on it). Nothing reaches stdout unless the whole segment decoded.
 #include <cstdio>
 #include <string>

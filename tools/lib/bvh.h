@@ -107,7 +107,7 @@ struct RigMotion {
   std::vector<uint64_t> source_frames;  // BVH frame of each output frame
   std::vector<float> loc;               // frames*3
   std::vector<float> rot;               // frames*80, sign-continuous from frame to frame
-  std::vector<float> off;               // frames*12, world-space (DESIGN.md)
+  std::vector<float> off;               // frames*12, world-space (docs/skeleton.md, "Positions")
   std::vector<float> len;               // 20, constant
   std::vector<float> targets;           // frames*60: the BVH's own joint positions per slot (m)
   bool measured[20] = {};               // slots whose target is a real BVH joint (error counted)

@@ -307,18 +307,16 @@ Error read_rig_field(std::string_view key, od::value& value, const std::string& 
   return {};  // unknown keys are ignored
 }
 
-// frames * per_frame, or false when it overflows.
-bool expected_count(uint64_t frames, uint64_t per_frame, uint64_t& out) {
-  return !__builtin_mul_overflow(frames, per_frame, &out);
-}
-
-Error check_array(const std::string& path, const char* key, size_t actual, uint64_t frames,
-                  uint64_t per_frame, bool may_be_empty) {
+// The dump holds each field as a plain array: its length must be expected_value_count()'s, and an
+// optional field may be empty instead.
+Error check_array(const std::string& path, Field field, size_t actual, const RawRig& rig,
+                  uint64_t frames, bool may_be_empty) {
   uint64_t expected = 0;
-  const bool fits = expected_count(frames, per_frame, expected);
+  const bool fits =
+      expected_value_count(field, frames, rig.numRot, rig.numOff, rig.numLen, expected);
   if (may_be_empty && actual == 0) return {};
   if (fits && actual == expected) return {};
-  return make_error(ErrorCode::count_mismatch, key_path(path, key),
+  return make_error(ErrorCode::count_mismatch, key_path(path, field_name(field)),
                     "has " + std::to_string(actual) + " values, expected " +
                         (fits ? std::to_string(expected) : std::string("an impossible count")));
 }
@@ -339,10 +337,13 @@ Error check_rig(const RawSegment& segment, RawRig& rig, const RigKeys& seen,
   rig.has_range = rig.startFrame != segment.startFrame || rig.endFrame != segment.endFrame;
   // Inside the header's range, which check_header already bounded, so no overflow here.
   const uint64_t frames = static_cast<uint64_t>(rig.endFrame) - static_cast<uint64_t>(rig.startFrame) + 1;
-  Error error = check_array(path, "loc", rig.loc.size(), frames, 3, false);
-  if (error.code == ErrorCode::ok) error = check_array(path, "boneRot", rig.boneRot.size(), frames, uint64_t{4} * rig.numRot, false);
-  if (error.code == ErrorCode::ok) error = check_array(path, "boneOff", rig.boneOff.size(), frames, uint64_t{3} * rig.numOff, true);
-  if (error.code == ErrorCode::ok) error = check_array(path, "boneLen", rig.boneLen.size(), 1, rig.numLen, true);
+  Error error = check_array(path, Field::loc, rig.loc.size(), rig, frames, false);
+  if (error.code == ErrorCode::ok)
+    error = check_array(path, Field::boneRot, rig.boneRot.size(), rig, frames, false);
+  if (error.code == ErrorCode::ok)
+    error = check_array(path, Field::boneOff, rig.boneOff.size(), rig, frames, true);
+  if (error.code == ErrorCode::ok)
+    error = check_array(path, Field::boneLen, rig.boneLen.size(), rig, frames, true);
   return error;
 }
 

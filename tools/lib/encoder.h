@@ -1,6 +1,6 @@
 // tools/lib/encoder.h — writing rig JSON segments with libzfp (native tools only: the CLI's
 // `encode`, the BVH converter, the match simulator, tests and benchmarks), and the CLI `dump`
-// text format (DESIGN.md, "CLI rigstream: dump") in both directions.
+// text format (docs/cli.md, "dump") in both directions.
 //
 // The encoder is not hardened: it runs on trusted data the tools produce themselves.
 // parse_dump_json() is: its input comes from users.
@@ -27,7 +27,7 @@ struct ZfpSettings {
   Layout layout = Layout::automatic;
 };
 
-// One rig before compression, in the value order of DESIGN.md (frame-major).
+// One rig before compression, in the value order of docs/format.md (frame-major).
 struct RawRig {
   std::string id, type, name;
   bool has_range = false;          // write startFrame/endFrame on the rig
@@ -63,7 +63,7 @@ std::vector<uint8_t> compress_field(const float* values, uint64_t count, uint64_
 // every non-empty field compressed and base64-encoded; empty arrays are omitted.
 std::string encode_segment(const RawSegment& segment, const ZfpSettings& settings);
 
-// The CLI `dump` format (DESIGN.md) of a decoded segment: one JSON object, every rig with its
+// The CLI `dump` format (docs/cli.md) of a decoded segment: one JSON object, every rig with its
 // resolved frame range and all four arrays ([] when absent). Every finite float is printed as
 // the shortest text that parses back to the identical float32 (-0 as "-0"); JSON has no NaN or
 // infinity, so those print as the strings "NaN", "Infinity" and "-Infinity".
@@ -78,7 +78,7 @@ std::string dump_json(const RawSegment& segment);
 // strings "NaN"/"Infinity"/"-Infinity", or null (NaN). Unknown keys are ignored.
 // Errors (path such as "rigs[1].boneRot[7]"): json_syntax, missing_key, wrong_type, bad_value
 // (out-of-range integer or float), bad_frame_range (endFrame < startFrame, a rig outside the
-// header), count_mismatch (DESIGN.md decision 3: loc and boneRot must hold exactly frames*3 and
+// header), count_mismatch (docs/format.md, decision 3: loc and boneRot must hold exactly frames*3 and
 // frames*numRot*4 values; boneOff and boneLen exactly their count or none), limit_exceeded
 // (more than `max_values` floats in total).
 Result<RawSegment> parse_dump_json(const std::string& text, uint64_t max_values = 128ull << 20);
