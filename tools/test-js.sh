@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # JavaScript tests, run by tools/test.sh after the native suites:
 #   1. builds the WebAssembly package (dist/) when it is missing or older than its sources
-#   2. tsc --noEmit --strict on the hand-written .d.ts files (through tests/node/types-check.ts)
+#   2. tsc --noEmit --strict on the package's .d.ts files (tests/node/types-check*.ts: a consumer
+#      with the DOM lib and one with only @types/node)
 #   3. node --test tests/node/  (needs the native CLI: $RIGSTREAM_CLI, default build/rigstream)
 #   4. the browser tests, when tests/browser/run.mjs exists
 set -euo pipefail
@@ -15,8 +16,9 @@ if [ ! -x "$RIGSTREAM_CLI" ]; then
   bash tools/native-build.sh build
 fi
 
-echo "== tsc --noEmit --strict (package types)"
+echo "== tsc --noEmit --strict (package types: with the DOM lib, and Node.js only)"
 node_modules/.bin/tsc -p tests/node/tsconfig.json --noEmit --strict
+node_modules/.bin/tsc -p tests/node/tsconfig-node.json --noEmit --strict
 
 echo "== node --test tests/node/"
 node --test tests/node/

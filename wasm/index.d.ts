@@ -1,12 +1,31 @@
-// Types of the `rigstream` package entry (dist/index.js). Hand-written; checked by
-// `tsc --noEmit --strict` in tools/test-js.sh.
+// Types of the `rigstream` package entries (dist/index.js, dist/node.js, dist/inline.js: one API).
+// Hand-written, except constants.d.ts, which the C++ core's generator prints; checked by
+// `tsc --noEmit --strict` in tools/test-js.sh for a consumer with the DOM lib and one with only
+// @types/node (so nothing here may need the DOM lib).
+import type { ErrorCodeName } from './constants.js';
 
-/** Names of the C++ error codes (rigstream::ErrorCode, error_code_name()). */
-export type RigErrorCode =
-  | 'INPUT_TOO_LARGE' | 'JSON_SYNTAX' | 'MISSING_KEY' | 'WRONG_TYPE' | 'BAD_VALUE'
-  | 'UNSUPPORTED_VERSION' | 'BAD_FRAME_RANGE' | 'COUNT_MISMATCH' | 'LIMIT_EXCEEDED'
-  | 'BASE64_INVALID' | 'ZFP_BAD_MAGIC' | 'ZFP_BAD_HEADER' | 'ZFP_TRUNCATED'
-  | 'ZFP_TRAILING_DATA' | 'OUT_OF_MEMORY' | 'INVALID_ARGUMENT';
+export type { ErrorCodeName };
+export {
+  ERROR_CODES, LIMIT_NAMES, DEFAULT_LIMITS, FIELD_NAMES,
+  HUMANOID_JOINTS, HUMANOID_PARENTS, HUMANOID_JOINT_COUNT, HUMANOID_REST_ROTATIONS,
+  DEFAULT_BONE_LENGTHS, DEFAULT_OFFSETS, OFFSET_JOINTS, OFFSET_FRAME_JOINTS, OFFSET_BASE_JOINTS,
+} from './constants.js';
+
+declare global {
+  // Symbol.dispose for libs older than esnext.disposable (the same declaration @types/node makes).
+  interface SymbolConstructor {
+    readonly dispose: unique symbol;
+  }
+}
+
+/** Names of the C++ error codes a decode can fail with (rigstream::ErrorCode but OK). */
+export type RigErrorCode = Exclude<ErrorCodeName, 'OK'>;
+
+/** A compiled WebAssembly module (WebAssembly.Module where the lib declares it). */
+export type WasmModule = typeof globalThis extends { WebAssembly: { Module: abstract new (...args: never[]) => infer M } } ? M : object;
+
+/** Bytes: an ArrayBuffer or any view of one. */
+export type Bytes = ArrayBuffer | ArrayBufferView;
 
 /** Thrown when a segment cannot be decoded. */
 export class RigDecodeError extends Error {
@@ -40,8 +59,6 @@ export interface DecoderLimits {
   maxJsonDepth?: number;
 }
 
-/** The keys of DecoderLimits, for validating configuration before a decoder exists. */
-export const LIMIT_NAMES: readonly (keyof DecoderLimits)[];
 
 export interface DecoderOptions {
   /** Force the SIMD (true) or scalar (false) module; default: SIMD where the engine validates it. */
@@ -49,11 +66,34 @@ export interface DecoderOptions {
   limits?: DecoderLimits;
   /** false accepts any "version" string (default true: only 0.3.x). */
   strictVersion?: boolean;
-  /** Where the .wasm file is (default: next to the package's JS). */
+  /** Where the .wasm file is (default: next to the package's JS, where bundlers put it; a
+   *  relative URL is relative to the page). E.g. `import url from 'rigstream/dist/rigstream-simd.wasm?url'`. */
   wasmUrl?: string | URL;
   /** The .wasm bytes, or an already compiled module, instead of fetching. */
-  wasmBinary?: BufferSource;
-  wasmModule?: WebAssembly.Module;
+  wasmBinary?: Bytes;
+  wasmModule?: WasmModule;
+}
+
+/** Options of createWorkerDecoder: the decoder's, plus the pool's. */
+export interface WorkerDecoderOptions extends DecoderOptions {
+  /** Number of workers (1 to 64; default half the cores, at most 4). */
+  workers?: number;
+  /** The worker script (default: the package's worker.js, which bundlers emit); for toolchains
+   *  that do not follow `new Worker(new URL(...))`, a bundle of `import 'rigstream/worker'`. */
+  workerUrl?: string | URL;
+}
+
+/** The Error of a .wasm that could not be loaded: its message names the URL, what came back and what to do. */
+export interface RigWasmLoadError extends Error {
+  readonly name: 'RigWasmLoadError';
+  readonly code: 'WASM_LOAD';
+  readonly url: string;
+}
+
+/** The Error of a worker that could not start or died (message says what to do). */
+export interface RigWorkerError extends Error {
+  readonly name: 'RigWorkerError';
+  readonly code: 'WORKER';
 }
 
 /** Metadata shared by live rigs and copies. Frame ranges are inclusive. */
@@ -149,6 +189,8 @@ export interface Segment {
   /** Releases the WASM memory and detaches outstanding views. Idempotent. */
   free(): void;
   toJSON(): Omit<SegmentArrays, 'buffer'>;
+  /** free(), for `using segment = decoder.decode(bytes)`. */
+  [Symbol.dispose](): void;
 }
 
 /** A decoder bound to its own WebAssembly instance (from `await createDecoder()`). */
@@ -171,27 +213,42 @@ export interface Decoder {
   stream(inputs: AsyncIterable<SegmentInput> | Iterable<SegmentInput>): AsyncGenerator<Segment, void, undefined>;
   /** Frees every live segment and the decoder. Idempotent. */
   destroy(): void;
+  /** destroy(), for `using decoder = await createDecoder()`. */
+  [Symbol.dispose](): void;
 }
 
+/** Loads the module (rejects with RigWasmLoadError when it cannot) and returns a decoder on this thread. */
 export function createDecoder(options?: DecoderOptions): Promise<Decoder>;
 
-/** Decoding in a module worker; results are transferred copies. */
+/** A pool of decoder workers; results are transferred copies. */
 export interface WorkerDecoder {
   readonly variant: 'simd' | 'scalar';
-  /** `transfer: true` hands an ArrayBuffer input over instead of copying it. */
+  /** Number of workers. */
+  readonly size: number;
+  /** Decodes waiting or running in the workers. */
+  readonly pending: number;
+  /** Decodes in the least busy worker. `transfer: true` hands an ArrayBuffer input (or a
+   *  Uint8Array spanning its buffer) over instead of copying it. Rejects with RigDecodeError. */
   decode(input: SegmentInput, options?: { transfer?: boolean }): Promise<SegmentArrays>;
-  terminate(): Promise<number> | void;
+  /** Stops the workers; pending and later decodes reject with SegmentFreedError. */
+  terminate(): void;
 }
 
-export function createWorkerDecoder(
-  options?: Omit<DecoderOptions, 'wasmBinary' | 'wasmModule'> & { workerUrl?: string | URL },
-): Promise<WorkerDecoder>;
+/** Starts the pool (rejects with RigWorkerError when a worker cannot start). */
+export function createWorkerDecoder(options?: WorkerDecoderOptions): Promise<WorkerDecoder>;
 
 /** Shape sampleRig needs: a live Rig or any copy. */
 export type SampleableRig = Pick<RigInfo, 'startFrame' | 'endFrame' | 'numRot' | 'numOff' | 'numLen'> & RigFields;
 
 /** The pose of a rig at an absolute, possibly fractional frame (see Rig.sample). */
 export function sampleRig(rig: SampleableRig, frame: number, out?: RigPose): RigPose;
+
+/** The sampling kernel: between frame index ia of a and ib of b (another segment's copy of the
+ *  same rig, or a itself) at weight t in [0, 1], into out (createPose(a)). Returns out. */
+export function samplePair(a: SampleableRig, ia: number, b: SampleableRig, ib: number, t: number, out: RigPose): RigPose;
+
+/** A pose buffer sized for `rig`, for sampleRig and samplePair. */
+export function createPose(rig: Pick<RigInfo, 'numRot' | 'numOff' | 'numLen'>): RigPose;
 
 type QuatArray = ArrayLike<number> & { [index: number]: number };
 

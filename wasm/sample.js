@@ -1,14 +1,17 @@
-// Sampling a decoded rig at a fractional frame: linear interpolation of locations and offsets,
-// slerp of rotations with the double-cover sign fix, every quaternion normalised (DESIGN.md:
-// each decoded q is normalised before use). Pure JavaScript: works on live segments' views and on
-// copies (rig.copy(), segment.toArrays(), worker results) alike.
+// The one sampling kernel of the JavaScript side (rig.sample, sampleRig, the three.js player and
+// its clip export all use it): linear interpolation of locations and offsets, slerp of rotations
+// on the shorter arc (q and -q are the same rotation), every quaternion normalised first (decoded
+// zfp values are never exactly unit length; docs/skeleton.md). It mirrors pose::sample of the C++
+// core. Pure JavaScript: works on live segments' views and on copies (rig.copy(),
+// segment.toArrays(), worker results) alike, with no allocation per call.
 
 // Above this |dot| the quaternions are so close that slerp's sin(theta) loses precision; a
 // normalised linear blend is then accurate to float32.
 const NLERP_DOT = 0.9995;
 
 function normalizeInto(x, y, z, w, out, at) {
-  const length = Math.hypot(x, y, z, w);
+  // sqrt of the sum, not Math.hypot: hypot's overflow guard makes it several times slower.
+  const length = Math.sqrt(x * x + y * y + z * z + w * w);
   if (!(length > 0) || !Number.isFinite(length)) {
     // A zero (or non-finite) quaternion has no direction: use the identity (rest pose).
     out[at] = 0; out[at + 1] = 0; out[at + 2] = 0; out[at + 3] = 1;
@@ -58,30 +61,58 @@ function checkLength(name, array, expected) {
   }
 }
 
-function makePose(rig) {
+/** A pose buffer for `rig` (anything with numRot, numOff, numLen): what sampleRig and
+ *  samplePair fill. Reuse it from frame to frame to sample without allocating. */
+export function createPose(rig) {
   return {
     frame: 0,
     loc: new Float32Array(3),
-    boneRot: new Float32Array(rig.numRot * 4),
-    boneOff: new Float32Array(rig.numOff * 3),
-    boneLen: new Float32Array(rig.numLen),
+    boneRot: new Float32Array(Math.max(0, rig.numRot | 0) * 4),
+    boneOff: new Float32Array(Math.max(0, rig.numOff | 0) * 3),
+    boneLen: new Float32Array(Math.max(0, rig.numLen | 0)),
   };
 }
 
-function lerpGroup(source, i0, i1, t, width, out) {
-  const a = i0 * width;
-  const b = i1 * width;
-  for (let k = 0; k < width; k++) out[k] = source[a + k] + (source[b + k] - source[a + k]) * t;
+// A decoded value that is not finite (hostile input) must not poison a pose: the other end of
+// the interpolation stands in for it, and 0 when neither is finite.
+function lerpFinite(va, vb, t) {
+  if (!Number.isFinite(va)) va = Number.isFinite(vb) ? vb : 0;
+  if (!Number.isFinite(vb)) vb = va;
+  return va + (vb - va) * t;
+}
+
+function lerpGroup(a, ai, b, bi, width, t, out) {
+  for (let k = 0; k < width; k++) out[k] = lerpFinite(a[ai + k], b[bi + k], t);
+}
+
+/**
+ * The kernel: the pose between frame index `ia` of rig `a` and frame index `ib` of rig `b` at
+ * weight t in [0, 1] (t = 0 is a's frame), written into `out` (createPose(a)). `b` may be
+ * another segment's copy of the same rig (gapless joins across segments); pass b = a, ib = ia
+ * for a single frame. When b's counts differ from a's (a hostile stream), a alone is used.
+ * Indices are not range-checked here (sampleRig does); out.frame is left to the caller.
+ */
+export function samplePair(a, ia, b, ib, t, out) {
+  if (b.numRot !== a.numRot || b.numOff !== a.numOff) { b = a; ib = ia; }
+  lerpGroup(a.loc, ia * 3, b.loc, ib * 3, 3, t, out.loc);
+  const numRot = a.numRot;
+  for (let j = 0; j < numRot; j++) {
+    slerpQuat(a.boneRot, (ia * numRot + j) * 4, b.boneRot, (ib * numRot + j) * 4, t, out.boneRot, j * 4);
+  }
+  const offWidth = a.numOff * 3;
+  if (offWidth > 0) lerpGroup(a.boneOff, ia * offWidth, b.boneOff, ib * offWidth, offWidth, t, out.boneOff);
+  if (a.numLen > 0) out.boneLen.set(a.boneLen.subarray(0, a.numLen));
+  return out;
 }
 
 /**
  * The pose of `rig` at `frame` (an absolute frame number, fractional allowed; clamped to the rig's
  * [startFrame, endFrame]). `rig` is anything shaped like a decoded rig (startFrame, endFrame,
- * numRot, numOff, numLen, loc, boneRot, boneOff, boneLen). Returns (or fills `out`, a previous
- * result for the same rig, to avoid allocation) { frame, loc, boneRot, boneOff, boneLen }: own
- * Float32Arrays, never views of WASM memory. Rotations are normalised; a rig without rotations or
- * offsets gives empty arrays. Throws RangeError for a non-finite frame or arrays whose lengths do
- * not match the rig's counts.
+ * numRot, numOff, numLen, loc, boneRot, boneOff, boneLen). Returns (or fills `out`, from
+ * createPose or a previous result for the same rig) { frame, loc, boneRot, boneOff, boneLen }:
+ * own Float32Arrays, never views of WASM memory. Rotations are normalised; a rig without
+ * rotations or offsets gives empty arrays. Throws RangeError for a non-finite frame or arrays
+ * whose lengths do not match the rig's counts.
  */
 export function sampleRig(rig, frame, out) {
   if (typeof frame !== 'number' || !Number.isFinite(frame)) {
@@ -92,7 +123,7 @@ export function sampleRig(rig, frame, out) {
   if (rig.numRot > 0) checkLength('boneRot', rig.boneRot, frames * rig.numRot * 4);
   if (rig.numOff > 0) checkLength('boneOff', rig.boneOff, frames * rig.numOff * 3);
   if (rig.numLen > 0) checkLength('boneLen', rig.boneLen, rig.numLen);
-  const pose = out || makePose(rig);
+  const pose = out || createPose(rig);
   checkLength('out.boneRot', pose.boneRot, rig.numRot * 4);
   checkLength('out.boneOff', pose.boneOff, rig.numOff * 3);
   checkLength('out.boneLen', pose.boneLen, rig.numLen);
@@ -100,14 +131,7 @@ export function sampleRig(rig, frame, out) {
   const local = Math.min(Math.max(frame - rig.startFrame, 0), frames - 1);
   const i0 = Math.floor(local);
   const i1 = Math.min(i0 + 1, frames - 1);
-  const t = local - i0;
+  samplePair(rig, i0, rig, i1, local - i0, pose);
   pose.frame = rig.startFrame + local;
-  lerpGroup(rig.loc, i0, i1, t, 3, pose.loc);
-  for (let j = 0; j < rig.numRot; j++) {
-    slerpQuat(rig.boneRot, (i0 * rig.numRot + j) * 4, rig.boneRot, (i1 * rig.numRot + j) * 4, t,
-              pose.boneRot, j * 4);
-  }
-  if (rig.numOff > 0) lerpGroup(rig.boneOff, i0, i1, t, rig.numOff * 3, pose.boneOff);
-  if (rig.numLen > 0) pose.boneLen.set(rig.boneLen.subarray(0, rig.numLen));
   return pose;
 }

@@ -1,9 +1,9 @@
-// Types of `rigstream/worker` (dist/worker.js): a module worker entry with no exports. Start it
-// with createWorkerDecoder() from 'rigstream', or post these messages to it yourself.
-import type { DecoderOptions, SegmentArrays, SegmentInput } from './index.js';
+// Types of `rigstream/worker` (dist/worker.js, dist/worker-node.js): a module worker entry with no
+// exports. createWorkerDecoder() of 'rigstream' starts it; the protocol (worker-serve.js) is:
+import type { DecoderOptions, SegmentArrays, SegmentInput, WasmModule } from './index.js';
 
 export type WorkerRequest =
-  | { id: number; op: 'init'; options?: Omit<DecoderOptions, 'wasmBinary' | 'wasmModule'> }
+  | { id: number; op: 'init'; module: WasmModule; variant: 'simd' | 'scalar'; options?: Pick<DecoderOptions, 'limits' | 'strictVersion'> }
   | { id: number; op: 'decode'; input: SegmentInput };
 
 export type WorkerReply =

@@ -99,7 +99,8 @@ test('RigLoader limits apply in its decoder worker, per loader', async () => {
     let rejected;
     try { await strict.loadAsync(url); rejected = 'resolved'; } catch (e) { rejected = `${e.code}|${e.message}`; }
     const segment = await exact.loadAsync(url);
-    const inWorkers = Boolean(strict._worker && exact._worker);
+    // Both loaders made their own pool (a WorkerDecoder has a size; a main-thread Decoder has none).
+    const inWorkers = (await strict._decoder).size === 1 && (await exact._decoder).size === 1;
     strict.dispose();
     exact.dispose();
     return { rejected, frames: segment.rigs[0].frameCount, inWorkers };

@@ -57,9 +57,10 @@ test('T-pose screenshot: arms out to the sides at shoulder height, legs down, ga
   await page.locator('#rigs li[data-id="t"] input[type=checkbox]').click();
   fs.writeFileSync(path.join(data, 'tpose.png'), withRig);
 
-  // World points of the rest pose (docs/skeleton.md), with the model's default proportions: shoulders at
-  // y ~1.51, hands out to |x| ~0.78, hips at y = 1, ankles at y ~0.18.
-  const inside = { rightArm: [-0.6, 1.51, 0], leftArm: [0.6, 1.51, 0], chest: [0, 1.3, 0], head: [0, 1.72, 0],
+  // World points of the rest pose (docs/skeleton.md), with the core's default proportions
+  // (src/pose/pose.cpp): pelvis at y = 1, hips at 0.92, shoulders at y 1.45, hands out to |x| 0.90,
+  // ankles at y 0.05.
+  const inside = { rightArm: [-0.6, 1.45, 0], leftArm: [0.6, 1.45, 0], chest: [0, 1.3, 0], head: [0, 1.72, 0],
     rightThigh: [-0.09, 0.8, 0], leftShin: [0.09, 0.4, 0] };
   const outside = { belowRightArm: [-0.6, 1.05, 0], belowLeftArm: [0.6, 1.05, 0], aboveRightArm: [-0.5, 1.75, 0],
     aboveLeftArm: [0.5, 1.75, 0], betweenShins: [0, 0.35, 0], besideKnee: [-0.4, 0.6, 0] };

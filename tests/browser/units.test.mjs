@@ -5,7 +5,8 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { parseManifest, ManifestError, MAX_MANIFEST_SEGMENTS, liveControl, slerpQuat, normalizeQuat, RigLoader, SegmentTimeline } from '../../web/three/index.js';
+import { parseManifest, ManifestError, MAX_MANIFEST_SEGMENTS, liveControl, RigLoader, SegmentTimeline } from '../../web/three/index.js';
+import { slerpQuat, normalizeQuat } from 'rigstream';
 import { tempDir, encodeSegment, rawSegment, humanoidRig, writeManifest, startServer } from './support.mjs';
 
 test('manifest: valid entries resolved against the manifest URL and sorted', () => {

@@ -19,23 +19,30 @@ const CODE_NAMES = ['OK', 'INPUT_TOO_LARGE', 'JSON_SYNTAX', 'MISSING_KEY', 'WRON
 
 test('"rigstream" resolves through the exports map to dist/, with types for each entry', () => {
   const pkg = JSON.parse(readFileSync(join(ROOT, 'package.json'), 'utf8'));
+  const dist = (file) => new URL(`dist/${file}`, `file://${ROOT}/`).href;
   assert.equal(pkg.type, 'module');
-  assert.equal(import.meta.resolve('rigstream'), new URL('dist/index.js', `file://${ROOT}/`).href);
-  assert.equal(import.meta.resolve('rigstream/worker'), new URL('dist/worker.js', `file://${ROOT}/`).href);
-  for (const entry of ['.', './worker']) {
-    for (const file of [pkg.exports[entry].default, pkg.exports[entry].types]) {
+  // Node.js takes the `node` condition; browsers and bundlers the `default` one.
+  assert.equal(import.meta.resolve('rigstream'), dist('node.js'));
+  assert.equal(import.meta.resolve('rigstream/worker'), dist('worker-node.js'));
+  assert.equal(import.meta.resolve('rigstream/inline'), dist('inline.js'));
+  assert.equal(import.meta.resolve('rigstream/dist/rigstream-simd.wasm'), dist('rigstream-simd.wasm'));
+  assert.equal(pkg.exports['.'].default, './dist/index.js');
+  assert.equal(pkg.exports['./worker'].default, './dist/worker.js');
+  for (const entry of ['.', './worker', './inline']) {
+    for (const file of Object.values(pkg.exports[entry])) {
       assert.ok(existsSync(join(ROOT, file)), `${entry} -> ${file} exists`);
     }
   }
   assert.equal(pkg.exports['./three'].default, './web/three/index.js');
-  assert.deepEqual(Object.keys(pkg.dependencies || {}), ['three'], 'no run-time dependency but three (for ./three)');
+  assert.deepEqual(pkg.dependencies, undefined, 'no run-time dependency');
+  assert.deepEqual(Object.keys(pkg.peerDependencies).sort(), ['@types/three', 'three'], 'three (for ./three) is the app\'s own');
+  assert.equal(pkg.peerDependenciesMeta.three.optional, true, 'the decoder alone needs no three');
   const require = createRequire(import.meta.url);
   assert.throws(() => require.resolve('rigstream/dist/runtime.js'), /not exported|ERR_PACKAGE_PATH_NOT_EXPORTED/i);
 });
 
-test('the module is built as the CMake module says: exports the C ABI list, imports only the runtime', async () => {
-  const cmake = readFileSync(join(ROOT, 'cmake/RigstreamWasm.cmake'), 'utf8');
-  const list = cmake.match(/set\(RIGSTREAM_WASM_EXPORTS([^)]*)\)/)[1].split(/\s+/).filter(Boolean);
+test('the module exports every rigstream.h function (the generated WASM_EXPORTS) and imports only the runtime', async () => {
+  const { WASM_EXPORTS: list } = await import(join(ROOT, 'dist/constants.js'));
   const header = readFileSync(join(ROOT, 'include/rigstream/rigstream.h'), 'utf8');
   const declared = [...header.matchAll(/\b(rs_[a-z_]+)\(/g)].map((m) => m[1]);
   assert.deepEqual([...new Set(declared)].sort(), [...list].sort(), 'every rigstream.h function is exported');
@@ -55,8 +62,13 @@ test('the module is built as the CMake module says: exports the C ABI list, impo
 });
 
 test('calling before ready is impossible: only a promise of a decoder is exported', async () => {
-  assert.deepEqual(Object.keys(rigstream).sort(), ['LIMIT_NAMES', 'RigDecodeError', 'SegmentFreedError', 'createDecoder',
-    'createWorkerDecoder', 'normalizeQuat', 'sampleRig', 'simdSupported', 'slerpQuat']);
+  assert.deepEqual(Object.keys(rigstream).sort(), ['DEFAULT_BONE_LENGTHS', 'DEFAULT_LIMITS', 'DEFAULT_OFFSETS',
+    'ERROR_CODES', 'FIELD_NAMES', 'HUMANOID_JOINTS', 'HUMANOID_JOINT_COUNT', 'HUMANOID_PARENTS',
+    'HUMANOID_REST_ROTATIONS', 'LIMIT_NAMES', 'OFFSET_BASE_JOINTS', 'OFFSET_FRAME_JOINTS', 'OFFSET_JOINTS', 'RigDecodeError', 'SegmentFreedError',
+    'createDecoder', 'createPose', 'createWorkerDecoder', 'normalizeQuat', 'sampleRig', 'samplePair',
+    'simdSupported', 'slerpQuat'].sort());
+  const entries = await Promise.all(['dist/index.js', 'dist/inline.js'].map((f) => import(join(ROOT, f))));
+  for (const entry of entries) assert.deepEqual(Object.keys(entry).sort(), Object.keys(rigstream).sort(), 'every entry has the same API');
   const pending = createDecoder();
   assert.ok(pending instanceof Promise);
   assert.equal(pending.decode, undefined);
@@ -70,9 +82,9 @@ test('calling before ready is impossible: only a promise of a decoder is exporte
   decoder.destroy();
 });
 
-test('error codes: the C++ names (rs_error_code_name), listed in index.d.ts', async () => {
+test('error codes: the C++ names (rs_error_code_name) are the generated ERROR_CODES and its type', async () => {
   const { instantiate } = await import(join(ROOT, 'dist/runtime.js'));
-  const { exports, memory } = await instantiate({ simd: false });
+  const { exports, memory } = await instantiate(new WebAssembly.Module(readFileSync(join(ROOT, 'dist/rigstream-scalar.wasm'))));
   const name = (code) => {
     const heap = new Uint8Array(memory.buffer);
     let end = exports.rs_error_code_name(code);
@@ -83,9 +95,10 @@ test('error codes: the C++ names (rs_error_code_name), listed in index.d.ts', as
   assert.deepEqual(CODE_NAMES.map((_, code) => name(code)), CODE_NAMES);
   assert.equal(name(CODE_NAMES.length), 'UNKNOWN');
   assert.equal(name(-1), 'UNKNOWN');
-  const types = readFileSync(join(ROOT, 'wasm/index.d.ts'), 'utf8');
-  const union = types.match(/export type RigErrorCode =([^;]*);/)[1].match(/'[A-Z_0-9]+'/g).map((s) => s.slice(1, -1));
-  assert.deepEqual(union, CODE_NAMES.slice(1), 'RigErrorCode lists every code but OK, in order');
+  assert.deepEqual(rigstream.ERROR_CODES, CODE_NAMES);
+  const types = readFileSync(join(ROOT, 'dist/constants.d.ts'), 'utf8');
+  const union = types.match(/export type ErrorCodeName =([^;]*);/)[1].match(/'[A-Z_0-9]+'/g).map((s) => s.slice(1, -1));
+  assert.deepEqual(union, CODE_NAMES, 'ErrorCodeName lists every code, in order');
 });
 
 test('limits: applied, reported, and checked before the input is copied', async () => {

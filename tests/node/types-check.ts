@@ -1,13 +1,14 @@
 // Compile-only check of the hand-written types (tools/test-js.sh runs tsc --noEmit --strict on it):
 // it uses the API the way callers do, through the package's exports map.
 import {
-  createDecoder, createWorkerDecoder, sampleRig, slerpQuat, normalizeQuat, simdSupported,
-  RigDecodeError, SegmentFreedError,
+  createDecoder, createWorkerDecoder, sampleRig, samplePair, createPose, slerpQuat, normalizeQuat, simdSupported,
+  RigDecodeError, SegmentFreedError, ERROR_CODES, DEFAULT_LIMITS, HUMANOID_JOINTS,
 } from 'rigstream';
-import type { Decoder, Segment, Rig, RigArrays, SegmentArrays, RigPose, RigErrorCode, DecoderOptions } from 'rigstream';
+import type { Decoder, Segment, Rig, RigArrays, SegmentArrays, RigPose, RigErrorCode, DecoderOptions, ErrorCodeName } from 'rigstream';
+import * as inline from 'rigstream/inline';
 import type { WorkerRequest, WorkerReply } from 'rigstream/worker';
 import { RigLoader, RigLoadError, RigPlayer, SegmentTimeline, parseManifest, toAnimationClip } from 'rigstream/three';
-import type { PlainSegment, PlayerState, DecoderLimits } from 'rigstream/three';
+import type { PlainSegment, PlayerState, DecoderLimits, RigLoadErrorCode } from 'rigstream/three';
 
 async function use(bytes: Uint8Array, text: string): Promise<number> {
   const options: DecoderOptions = { simd: simdSupported(), limits: { maxRigs: 30, maxJsonDepth: 16 }, strictVersion: true };
@@ -41,9 +42,18 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   const copies: SegmentArrays[] = decoder.decodeMany([text]);
   for await (const s of decoder.stream([text])) total += s.rigs.length;
   decoder.destroy();
-  const worker = await createWorkerDecoder({ simd: false });
+  const worker = await createWorkerDecoder({ simd: false, workers: 2, workerUrl: new URL('./w.js', 'http://h/') });
   const fromWorker: SegmentArrays = await worker.decode(bytes.buffer as ArrayBuffer, { transfer: true });
-  await worker.terminate();
+  total += worker.size + worker.pending;
+  worker.terminate();
+  {
+    using scoped = await inline.createDecoder({ wasmUrl: 'rigstream-simd.wasm' });
+    using segment = scoped.decode(text);
+    const pose: RigPose = createPose(segment.rigs[0]);
+    samplePair(segment.rigs[0], 0, segment.rigs[0], 1, 0.5, pose);
+    const name: ErrorCodeName = ERROR_CODES[13];
+    total += pose.loc[0] + name.length + DEFAULT_LIMITS.maxFrames + HUMANOID_JOINTS.length;
+  }
   const q = new Float32Array(4);
   slerpQuat([0, 0, 0, 1], 0, q, 0, 0.5, q, 0);
   normalizeQuat(q, 0, q, 0);
@@ -55,16 +65,25 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
 async function useThree(bytes: Uint8Array): Promise<number> {
   const limits: DecoderLimits = { maxFrames: 600, maxInputBytes: 1 << 20 };
   const loader = new RigLoader(undefined, { worker: false, limits });
+  loader.setDecoder(await createWorkerDecoder({ workers: 2 }));
   let total = loader.maxSegmentBytes + (loader.limits.maxFrames ?? 0);
+  loader.load('a.json', (s) => { total += s.rigs.length; }, (p: ProgressEvent) => { total += p.loaded; });
   try {
     const segment: PlainSegment = await loader.parseAsync(bytes);
     total += segment.rigs[0].boneRot.length;
     const clip = toAnimationClip(segment, segment.rigs[0].id, { fps: segment.fps });
     total += clip.duration;
   } catch (error) {
-    if (error instanceof RigLoadError) total += error.code.length + error.path.length + error.url.length;
+    if (error instanceof RigLoadError) {
+      const code: RigLoadErrorCode = error.code;
+      total += code.length + error.path.length + error.url.length;
+    }
   }
   const player = new RigPlayer({ loader, loop: true, maxRigs: 64 });
+  player.addEventListener('segmenterror', (event) => { total += event.detail.startFrame + event.detail.url.length; });
+  player.addEventListener('rigadded', (event) => { total += event.detail.id.length; });
+  const own = new RigPlayer({ wasmUrl: '/rigstream-simd.wasm', workers: 2, limits });
+  own.dispose();
   await player.load('segment.json');
   const state: PlayerState = player.state();
   const timeline = new SegmentTimeline(loader, { maxCachedSegments: 8 });

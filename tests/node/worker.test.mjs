@@ -3,8 +3,10 @@
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { Worker } from 'node:worker_threads';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
 import { createDecoder, createWorkerDecoder, RigDecodeError } from 'rigstream';
-import { tempDir, randomSegment, firstBitDifference } from './helpers.mjs';
+import { ROOT, tempDir, randomSegment, firstBitDifference } from './helpers.mjs';
 
 let tmp;
 before(() => { tmp = tempDir(); });
@@ -53,7 +55,8 @@ test('the worker entry speaks its protocol to a plain worker_threads Worker', as
   const next = () => new Promise((resolve) => worker.once('message', resolve));
   worker.postMessage({ id: 1, op: 'decode', input: json });
   replies.push(await next());
-  worker.postMessage({ id: 2, op: 'init', options: { simd: false } });
+  const module = new WebAssembly.Module(readFileSync(join(ROOT, 'dist/rigstream-scalar.wasm')));
+  worker.postMessage({ id: 2, op: 'init', module, variant: 'scalar', options: {} });
   replies.push(await next());
   worker.postMessage({ id: 3, op: 'decode', input: json });
   replies.push(await next());
@@ -66,4 +69,42 @@ test('the worker entry speaks its protocol to a plain worker_threads Worker', as
   assert.ok(replies[2].result.buffer instanceof ArrayBuffer);
   assert.equal(replies[3].ok, false);
   assert.match(replies[3].error.message, /unknown op/);
+});
+
+test('a pool of 3 workers spreads decodes by pending bytes and returns what one decoder returns', async () => {
+  const segments = [80, 81, 82, 83, 84, 85].map((seed) => randomSegment(seed, tmp.dir, { maxRigs: 2 }));
+  const pool = await createWorkerDecoder({ workers: 3 });
+  const local = await createDecoder();
+  try {
+    assert.equal(pool.size, 3);
+    const results = segments.map(({ json }) => pool.decode(json));
+    assert.equal(pool.pending, segments.length, 'every decode is pending until its worker replies');
+    const decoded = await Promise.all(results);
+    assert.equal(pool.pending, 0);
+    decoded.forEach((result, k) => {
+      const mine = local.decode(segments[k].json);
+      try {
+        assert.deepEqual(result.rigs.map((r) => r.id), mine.rigs.map((r) => r.id));
+        result.rigs.forEach((rig, i) => {
+          for (const field of ['loc', 'boneRot', 'boneOff', 'boneLen']) {
+            assert.equal(firstBitDifference(rig[field], mine.rigs[i][field]), -1, `segment ${k} rigs[${i}].${field}`);
+          }
+        });
+      } finally {
+        mine.free();
+      }
+    });
+  } finally {
+    pool.terminate();
+    local.destroy();
+  }
+});
+
+test('pool options are checked; a worker that cannot start is a WORKER error saying what to do', async () => {
+  for (const workers of [0, -1, 1.5, 65, 'two']) {
+    await assert.rejects(createWorkerDecoder({ workers }), (e) => e instanceof RigDecodeError && e.code === 'INVALID_ARGUMENT', String(workers));
+  }
+  const missing = new URL('file:///nonexistent/worker.js');
+  await assert.rejects(createWorkerDecoder({ workers: 2, workerUrl: missing }),
+    (e) => e.code === 'WORKER' && e.message.includes(missing.href) && /workerUrl|createDecoder/.test(e.message));
 });

@@ -2,11 +2,11 @@
 // played with AnimationMixer or retargeted with SkeletonUtils. Track values are fresh arrays
 // (never views of decoder memory).
 import * as THREE from 'three';
+import { createPose, samplePair } from 'rigstream';
 import {
   HUMANOID_JOINTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINT_COUNT, OFFSET_JOINTS,
-  DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig,
+  DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig, offsetJointPosition, worldRotations,
 } from './skeleton.js';
-import { normalizeQuat } from './sampling.js';
 
 /**
  * @param segments one decoded segment or an array of them (any order; the first segment holding
@@ -47,56 +47,68 @@ function collectFrames(list, rigId, from, to) {
 
 const q = new THREE.Quaternion();
 const rest = new THREE.Quaternion();
-const v = new THREE.Vector3();
 
 function humanoidTracks(frames, times) {
   const n = frames.length;
-  const lengths = boneLengthsOf(frames[0].rig);
+  const model = new PoseFrames(frames[0].rig);
   const rot = Array.from({ length: HUMANOID_JOINT_COUNT }, () => new Float32Array(n * 4));
   const root = new Float32Array(n * 3);
-  const withOffsets = frames[0].rig.numOff > 0;
-  const offsetPos = {};
-  for (const j of Object.keys(OFFSET_JOINTS)) offsetPos[j] = new Float32Array(n * 3);
-  const local = Array.from({ length: HUMANOID_JOINT_COUNT }, () => new THREE.Quaternion());
-  const qn = new Float64Array(4);
+  const offsetJoints = Object.keys(OFFSET_JOINTS).map(Number);
+  const offsetPos = offsetJoints.map(() => new Float32Array(n * 3));
   frames.forEach(({ rig, index }, k) => {
-    for (let c = 0; c < 3; c++) root[k * 3 + c] = rig.loc[index * 3 + c];
-    for (let j = 0; j < HUMANOID_JOINT_COUNT; j++) {
-      normalizeQuat(rig.boneRot, (index * 20 + j) * 4, qn, 0);
-      local[j].fromArray(HUMANOID_REST_ROTATIONS[j]).multiply(q.set(qn[0], qn[1], qn[2], qn[3]));
-      local[j].toArray(rot[j], k * 4);
-    }
-    if (!withOffsets) return;
-    const w0 = local[0];
-    const w11 = w0.clone().multiply(local[9]).multiply(local[10]).multiply(local[11]);
-    for (const [j, off] of Object.entries(OFFSET_JOINTS)) {
-      const atNeck = j === '12' || j === '15';
-      if (off < rig.numOff) {
-        v.set(rig.boneOff[(index * rig.numOff + off) * 3], rig.boneOff[(index * rig.numOff + off) * 3 + 1], rig.boneOff[(index * rig.numOff + off) * 3 + 2]);
-        v.applyQuaternion(rest.copy(atNeck ? w11 : w0).invert());
-      } else {
-        v.fromArray(DEFAULT_OFFSETS[off]);
-      }
-      if (atNeck) v.y += lengths[11];
-      v.toArray(offsetPos[j], k * 3);
-    }
+    const pose = model.at(rig, index);
+    root.set(pose.loc, k * 3);
+    for (let j = 0; j < HUMANOID_JOINT_COUNT; j++) model.local[j].toArray(rot[j], k * 4);
+    if (model.withOffsets) offsetJoints.forEach((j, o) => model.offsetJoint(j).toArray(offsetPos[o], k * 3));
   });
   const tracks = [new THREE.VectorKeyframeTrack('pelvis.position', times, root)];
   for (let j = 0; j < HUMANOID_JOINT_COUNT; j++) tracks.push(new THREE.QuaternionKeyframeTrack(`${HUMANOID_JOINTS[j]}.quaternion`, times, rot[j]));
-  if (withOffsets) for (const j of Object.keys(OFFSET_JOINTS)) tracks.push(new THREE.VectorKeyframeTrack(`${HUMANOID_JOINTS[j]}.position`, times, offsetPos[j]));
+  if (model.withOffsets) offsetJoints.forEach((j, o) => tracks.push(new THREE.VectorKeyframeTrack(`${HUMANOID_JOINTS[j]}.position`, times, offsetPos[o])));
   return tracks;
+}
+
+// One humanoid frame as HumanoidModel's bones hold it: local rotations R_i * q_i from the one
+// sampling kernel (samplePair), offset joints placed by skeleton.js's offsetJointPosition.
+class PoseFrames {
+  constructor(rig) {
+    this.pose = createPose(rig);
+    this.lengths = boneLengthsOf(rig);
+    this.withOffsets = rig.numOff >= DEFAULT_OFFSETS.length;
+    this.local = Array.from({ length: HUMANOID_JOINT_COUNT }, () => new THREE.Quaternion());
+    this.world = Array.from({ length: HUMANOID_JOINT_COUNT }, () => new THREE.Quaternion());
+    this.position = [0, 0, 0];
+    this.vector = new THREE.Vector3();
+  }
+
+  at(rig, index) {
+    samplePair(rig, index, rig, index, 0, this.pose);
+    for (let j = 0; j < HUMANOID_JOINT_COUNT; j++) {
+      this.local[j].fromArray(HUMANOID_REST_ROTATIONS[j]).multiply(q.fromArray(this.pose.boneRot, j * 4));
+    }
+    worldRotations(this.local, this.world);
+    return this.pose;
+  }
+
+  offsetJoint(joint) {
+    const k = OFFSET_JOINTS[joint];
+    const offset = Array.from(this.pose.boneOff.subarray(k * 3, k * 3 + 3));
+    const applyFrameInverse = (v, frameJoint) => {
+      this.vector.fromArray(v).applyQuaternion(rest.copy(this.world[frameJoint]).invert()).toArray(v);
+    };
+    return this.vector.fromArray(offsetJointPosition(joint, offset, applyFrameInverse, this.lengths, this.position));
+  }
 }
 
 function objectTracks(frames, times) {
   const n = frames.length;
   const pos = new Float32Array(n * 3);
   const rot = new Float32Array(n * 4);
-  const qn = new Float64Array(4);
+  const pose = createPose(frames[0].rig);
   frames.forEach(({ rig, index }, k) => {
-    for (let c = 0; c < 3; c++) pos[k * 3 + c] = rig.loc[index * 3 + c];
-    if (rig.numRot > 0) normalizeQuat(rig.boneRot, index * rig.numRot * 4, qn, 0);
-    else qn.set([0, 0, 0, 1]);
-    rot.set(qn, k * 4);
+    samplePair(rig, index, rig, index, 0, pose);
+    pos.set(pose.loc, k * 3);
+    if (rig.numRot > 0) rot.set(pose.boneRot.subarray(0, 4), k * 4);
+    else rot.set([0, 0, 0, 1], k * 4);
   });
   return [new THREE.VectorKeyframeTrack('.position', times, pos), new THREE.QuaternionKeyframeTrack('.quaternion', times, rot)];
 }

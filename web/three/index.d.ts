@@ -1,59 +1,73 @@
 // Types of rigstream/three (web/three/index.js).
 import * as THREE from 'three';
-import type { DecoderLimits } from 'rigstream';
+import type {
+  DecoderLimits, Decoder, WorkerDecoder, RigArrays, SegmentArrays, RigPose, RigErrorCode, Bytes,
+} from 'rigstream';
 export type { DecoderLimits };
+export {
+  HUMANOID_JOINTS, HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINT_COUNT,
+  DEFAULT_BONE_LENGTHS, DEFAULT_OFFSETS, OFFSET_JOINTS,
+} from 'rigstream';
 
-/** One decoded rig with owned Float32Arrays (copied out of the decoder's memory). */
-export interface PlainRig {
-  id: string;
-  type: string;
-  name: string;
-  startFrame: number;
-  endFrame: number;
-  frameCount: number;
-  numRot: number;
-  numOff: number;
-  numLen: number;
-  loc: Float32Array;
-  boneRot: Float32Array;
-  boneOff: Float32Array;
-  boneLen: Float32Array;
-}
+/** One decoded rig with owned Float32Arrays (rigstream's RigArrays). */
+export type PlainRig = RigArrays;
 
-/** A decoded segment as RigLoader returns it (no free() needed). */
-export interface PlainSegment {
-  version: string;
-  startFrame: number;
-  endFrame: number;
-  fps: number;
-  rigs: PlainRig[];
-}
+/** A decoded segment as RigLoader returns it (rigstream's SegmentArrays: no free() needed). */
+export type PlainSegment = SegmentArrays;
+
+/** Codes of RigLoadError: the decoder's (RigErrorCode), HTTP_<status>, and the loader's own. */
+export type RigLoadErrorCode = RigErrorCode | `HTTP_${number}` | 'NETWORK' | 'TOO_LARGE' | 'WORKER'
+  | 'WASM_LOAD' | 'DISPOSED' | 'SEGMENT_FREED' | 'INTERNAL';
 
 /** A segment that could not be fetched or decoded. */
 export class RigLoadError extends Error {
-  constructor(init: { message: string; code: string; path?: string; url?: string });
-  /** Decoder error code name (e.g. "ZFP_TRUNCATED"), "HTTP_<status>", "NETWORK", "WORKER", "DISPOSED". */
-  code: string;
+  constructor(init: { message: string; code: RigLoadErrorCode; path?: string; url?: string });
+  readonly name: 'RigLoadError';
+  /** The decoder's error code (e.g. "ZFP_TRUNCATED"), "HTTP_<status>", or the loader's own:
+   *  NETWORK (fetch failed), TOO_LARGE (body over maxInputBytes), WORKER / WASM_LOAD (the decoder
+   *  could not start), DISPOSED / SEGMENT_FREED (the loader or decoder was stopped), INTERNAL (a bug). */
+  code: RigLoadErrorCode;
   /** JSON path inside the segment, '' when none. */
   path: string;
   url: string;
 }
 
-/** three.js loader of rig JSON segments; decodes in a module worker (main thread fallback). */
+/** Anything RigLoader can decode with: rigstream's createDecoder() or createWorkerDecoder(). */
+export type RigDecoder = Pick<Decoder, 'decode'> | Pick<WorkerDecoder, 'decode'>;
+
+export interface RigLoaderOptions {
+  /** Decode with this decoder (see setDecoder); the loader then creates none. */
+  decoder?: RigDecoder;
+  /** Use the package's worker pool (default true where Worker exists), else this thread. */
+  worker?: boolean;
+  /** Workers of the loader's own pool (default 1). */
+  workers?: number;
+  /** The decoder's resource caps; maxInputBytes also caps fetched bodies. */
+  limits?: DecoderLimits;
+  /** Where the loader's own decoder finds its .wasm / the module bytes / its worker script. */
+  wasmUrl?: string | URL;
+  wasmBinary?: Bytes;
+  workerUrl?: string | URL;
+}
+
+/** three.js loader of rig JSON segments; decodes with an injected decoder or its own worker pool. */
 export class RigLoader extends THREE.Loader<PlainSegment> {
-  /** options.worker: decode in a module worker (default true). options.limits: the decoder's
-   *  resource caps (default: the decoder's defaults); maxInputBytes also caps fetched bodies.
-   *  Throws TypeError for an unknown limit name or a value that is not a non-negative integer. */
-  constructor(manager?: THREE.LoadingManager, options?: { worker?: boolean; limits?: DecoderLimits });
+  /** Throws TypeError for an unknown limit name or a value that is not a non-negative integer. */
+  constructor(manager?: THREE.LoadingManager, options?: RigLoaderOptions);
   useWorker: boolean;
   /** The limits passed in (a checked copy). */
   readonly limits: DecoderLimits;
   /** Largest segment body fetched, in bytes. */
   readonly maxSegmentBytes: number;
+  /** Decode with `decoder` from now on (not destroyed by dispose()). Returns this. */
+  setDecoder(decoder: RigDecoder): this;
+  /** onProgress gets a real ProgressEvent (loaded, total: Content-Length or 0, lengthComputable)
+   *  as three's FileLoader gives, once per arriving chunk. */
   load(url: string, onLoad: (segment: PlainSegment) => void, onProgress?: (event: ProgressEvent) => void,
     onError?: (err: unknown) => void): void;
   parse(data: ArrayBuffer | Uint8Array | string, onLoad: (segment: PlainSegment) => void, onError?: (err: unknown) => void): void;
   parseAsync(data: ArrayBuffer | Uint8Array | string): Promise<PlainSegment>;
+  /** Stops the decoder the loader created itself. */
   dispose(): void;
 }
 
@@ -129,8 +143,8 @@ export class SegmentTimeline extends EventTarget {
   close(): void;
 }
 
-/** Pose buffer of sampleRig: loc (3), rot (numRot*4, normalised xyzw), off (numOff*3). */
-export interface Pose { loc: Float64Array; rot: Float64Array; off: Float64Array }
+/** A sampled pose (rigstream's RigPose: createPose / samplePair). */
+export type Pose = RigPose;
 
 /** What every rig model offers. */
 export interface RigModel {
@@ -205,8 +219,9 @@ export interface LiveState {
   rate: number;
 }
 
-export interface RigPlayerOptions {
+export interface RigPlayerOptions extends RigLoaderOptions {
   parent?: THREE.Object3D;
+  /** The loader to use (default: a new RigLoader made with the RigLoaderOptions given here). */
   loader?: RigLoader;
   timeline?: TimelineOptions;
   modelOptions?: (rig: PlainRig) => { color?: THREE.ColorRepresentation };
@@ -217,10 +232,32 @@ export interface RigPlayerOptions {
   maxRigs?: number;
 }
 
-/** Plays a segment or manifest into a scene. Events: play, pause, ended, timeupdate, rigschange,
- *  rigadded, rigremoved, riglimit, segmenterror, manifesterror, progress, buffered, liveedge. */
+/** The events of RigPlayer and the detail each carries. */
+export interface RigPlayerEventMap {
+  play: Event;
+  pause: Event;
+  ended: Event;
+  timeupdate: Event;
+  rigschange: Event;
+  rigadded: CustomEvent<{ id: string; model: RigModel }>;
+  rigremoved: CustomEvent<{ id: string }>;
+  riglimit: CustomEvent<{ limit: number }>;
+  segmenterror: CustomEvent<{ url: string; startFrame: number; endFrame: number; error: RigLoadError | Error }>;
+  manifesterror: CustomEvent<{ error: ManifestError | RigLoadError | Error }>;
+  progress: CustomEvent<{ url: string; loaded: number; total: number }>;
+  buffered: CustomEvent<null>;
+  liveedge: CustomEvent<null>;
+}
+
+/** Plays a segment or manifest into a scene. Events: RigPlayerEventMap. */
 export class RigPlayer extends EventTarget {
   constructor(options?: RigPlayerOptions);
+  addEventListener<K extends keyof RigPlayerEventMap>(type: K, listener: (this: RigPlayer, event: RigPlayerEventMap[K]) => void,
+    options?: boolean | AddEventListenerOptions): void;
+  addEventListener(type: string, listener: EventListenerOrEventListenerObject | null, options?: boolean | AddEventListenerOptions): void;
+  removeEventListener<K extends keyof RigPlayerEventMap>(type: K, listener: (this: RigPlayer, event: RigPlayerEventMap[K]) => void,
+    options?: boolean | EventListenerOptions): void;
+  removeEventListener(type: string, listener: EventListenerOrEventListenerObject | null, options?: boolean | EventListenerOptions): void;
   readonly object: THREE.Group;
   readonly loader: RigLoader;
   timeline: SegmentTimeline | null;
@@ -237,6 +274,8 @@ export class RigPlayer extends EventTarget {
   readonly fps: number;
   readonly isLive: boolean;
   readonly targetLatency: number;
+  /** Resolves when the source is open; rejects with RigLoadError / ManifestError when it cannot
+   *  be used, including a recorded source none of whose first segments could be decoded. */
   load(url: string): Promise<void>;
   play(): void;
   pause(): void;
@@ -258,19 +297,12 @@ export function liveControl(latency: number, buffered: number, target: number, s
 export function toAnimationClip(segments: PlainSegment | PlainSegment[], rigId: string,
   options?: { startFrame?: number; endFrame?: number; name?: string; fps?: number }): THREE.AnimationClip;
 
-export function sampleRig(a: PlainRig, ia: number, b: PlainRig, ib: number, t: number, out: Pose): void;
-export function slerpQuat(a: ArrayLike<number>, ao: number, b: ArrayLike<number>, bo: number, t: number,
-  dst: { [i: number]: number }, d: number): void;
-export function normalizeQuat(src: ArrayLike<number>, o: number, dst: { [i: number]: number }, d: number): void;
-export function createPoseBuffer(rig: { numRot: number; numOff: number }): Pose;
-
-export const HUMANOID_JOINTS: readonly string[];
-export const HUMANOID_PARENTS: readonly number[];
-export const HUMANOID_REST_ROTATIONS: readonly (readonly [number, number, number, number])[];
-export const HUMANOID_JOINT_COUNT: 20;
-export const DEFAULT_BONE_LENGTHS: readonly number[];
-export const DEFAULT_OFFSETS: readonly (readonly [number, number, number])[];
-export const OFFSET_JOINTS: Readonly<Record<number, number>>;
+/** Where offset joint `joint` (1, 5, 12, 15) sits in its parent bone's frame (docs/skeleton.md);
+ *  applyFrameInverse(v, frameJoint) takes v from world space into joint frameJoint's frame. */
+export function offsetJointPosition(joint: number, offset: ArrayLike<number> | null,
+  applyFrameInverse: (v: number[], frameJoint: number) => void, lengths: ArrayLike<number>, out: number[]): number[];
+/** World rotations W_j = W_parent * local_j of the 20 joints into out (returned). */
+export function worldRotations(locals: readonly THREE.Quaternion[], out: THREE.Quaternion[]): THREE.Quaternion[];
 export function isHumanoidRig(rig: { numRot: number }): boolean;
 export function isBallRig(rig: { numRot: number; type: string }): boolean;
 export function boneLengthsOf(rig: { numLen: number; boneLen?: ArrayLike<number> }): number[];

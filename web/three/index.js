@@ -5,8 +5,10 @@ export { parseManifest, ManifestError, MAX_MANIFEST_SEGMENTS } from './manifest.
 export { RigPlayer, liveControl } from './player.js';
 export { HumanoidModel, BallModel, GenericRigModel, MAX_GENERIC_POINTS, createRigModel, createHumanoid, colorForId } from './models.js';
 export { toAnimationClip } from './clip.js';
-export { sampleRig, slerpQuat, normalizeQuat, createPoseBuffer } from './sampling.js';
 export {
   HUMANOID_JOINTS, HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINT_COUNT,
   DEFAULT_BONE_LENGTHS, DEFAULT_OFFSETS, OFFSET_JOINTS, isHumanoidRig, isBallRig, boneLengthsOf,
+  offsetJointPosition, worldRotations,
 } from './skeleton.js';
+// Sampling is the decoder package's (one kernel for rig.sample, the player and clips): import
+// sampleRig, samplePair, createPose, slerpQuat and normalizeQuat from 'rigstream'.

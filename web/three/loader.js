@@ -1,9 +1,9 @@
 // RigLoader: a three.js Loader for rig JSON segments. Fetches with progress (the LoadingManager,
-// path, request headers and onProgress work as with three's own loaders) and decodes with the rigstream WASM decoder in a module worker, falling back to the main thread
-// when workers are unavailable.
+// path, request headers and onProgress work as with three's own loaders) and decodes with an
+// injected decoder (setDecoder) or the package's own: rigstream's worker pool, falling back to
+// this thread when workers cannot start.
 import * as THREE from 'three';
-import { LIMIT_NAMES } from 'rigstream';
-import { describeError } from './decode-core.js';
+import { LIMIT_NAMES, DEFAULT_LIMITS, createDecoder, createWorkerDecoder } from 'rigstream';
 
 /** Error of a segment that could not be loaded or decoded: `code` is the decoder's error code
  *  name (e.g. "ZFP_TRUNCATED") or "HTTP_<status>" / "NETWORK" / "WORKER", `path` the JSON path
@@ -20,17 +20,33 @@ export class RigLoadError extends Error {
 
 export class RigLoader extends THREE.Loader {
   /** @param manager THREE.LoadingManager
-   *  @param options { worker: boolean (default true),
-   *    limits: rigstream DecoderLimits (default: the decoder's; maxInputBytes also caps fetches) } */
+   *  @param options { decoder: a decoder to use (see setDecoder), worker: boolean (default true:
+   *    the package's worker pool, else a decoder on this thread), workers: pool size (default 1),
+   *    limits: rigstream DecoderLimits (maxInputBytes also caps fetches), wasmUrl, wasmBinary,
+   *    workerUrl: where the package's own decoder finds its files (docs/npm.md, "Bundlers") } */
   constructor(manager, options = {}) {
     super(manager);
     this.limits = checkedLimits(options.limits);
-    this.maxSegmentBytes = this.limits.maxInputBytes ?? MAX_SEGMENT_BYTES;
+    this.maxSegmentBytes = this.limits.maxInputBytes ?? DEFAULT_LIMITS.maxInputBytes;
     this.useWorker = options.worker !== false && typeof Worker !== 'undefined';
-    this._worker = null;
-    this._workerReady = null;
-    this._pending = new Map();
-    this._nextId = 1;
+    this.decoderOptions = {
+      limits: this.limits, wasmUrl: options.wasmUrl, wasmBinary: options.wasmBinary,
+      workerUrl: options.workerUrl, workers: options.workers ?? 1,
+    };
+    this._decoder = null;       // Promise of the decoder in use
+    this._ownsDecoder = false;  // created here, so destroyed by dispose()
+    if (options.decoder) this.setDecoder(options.decoder);
+  }
+
+  /** Decodes with `decoder` from now on, as GLTFLoader.setMeshoptDecoder does: a decoder of
+   *  rigstream's createDecoder() (this thread) or createWorkerDecoder() (a worker pool), or
+   *  anything whose decode(bytes) returns a Segment or a Promise of SegmentArrays. The loader does
+   *  not destroy a decoder it was given. Returns this. */
+  setDecoder(decoder) {
+    if (!decoder || typeof decoder.decode !== 'function') throw new TypeError('RigLoader: setDecoder() needs an object with a decode(bytes) method (createDecoder() or createWorkerDecoder() of rigstream)');
+    this._releaseOwnDecoder();
+    this._decoder = Promise.resolve(decoder);
+    return this;
   }
 
   /** three.js style: onLoad(segment), onProgress({loaded, total, lengthComputable}), onError(err).
@@ -58,91 +74,80 @@ export class RigLoader extends THREE.Loader {
     this.parseAsync(data).then(onLoad, onError || ((e) => console.error(e)));
   }
 
-  /** Promise form of parse. The buffer of an ArrayBuffer/Uint8Array argument is transferred to
-   *  the worker (detached) when a worker is used. */
+  /** Promise form of parse: resolves to a SegmentArrays copy (rigstream's segment.toArrays()
+   *  shape), rejects with RigLoadError. When a worker decodes, the buffer of an ArrayBuffer or
+   *  whole-buffer Uint8Array argument is transferred to it (detached here). */
   async parseAsync(data) {
-    let bytes = typeof data === 'string' ? new TextEncoder().encode(data)
+    const bytes = typeof data === 'string' ? new TextEncoder().encode(data)
       : data instanceof ArrayBuffer ? new Uint8Array(data) : data;
-    if (!(bytes instanceof Uint8Array)) throw new TypeError('RigLoader.parse: expected ArrayBuffer, Uint8Array or string');
-    if (this.useWorker) {
-      const worker = await this._startWorker();
-      if (worker) return this._decodeInWorker(worker, bytes);
-    }
-    const { decodeToPlain } = await import('./decode-core.js');
+    if (!(bytes instanceof Uint8Array)) throw new TypeError('RigLoader: parse() takes an ArrayBuffer, a Uint8Array or a string');
+    const decoder = await this._getDecoder();
     try {
-      return await decodeToPlain(bytes, this.limits);
+      const result = decoder.decode(bytes, { transfer: true });
+      if (result && typeof result.then === 'function') return await result;
+      try {
+        return result.toArrays();
+      } finally {
+        result.free();
+      }
     } catch (err) {
-      throw loadError(describeError(err));
+      throw loadError(err);
     }
   }
 
-  /** Terminates the worker; pending decodes reject. */
+  /** Stops the decoder this loader created (workers terminate, pending decodes reject). */
   dispose() {
-    if (this._worker) this._worker.terminate();
-    this._worker = null;
-    this._workerReady = null;
-    for (const { reject } of this._pending.values()) reject(loadError({ message: 'loader disposed', code: 'DISPOSED' }));
-    this._pending.clear();
+    this._releaseOwnDecoder();
+    this._decoder = null;
   }
 
-  // Resolves to a ready worker, or null when it cannot start (e.g. bare imports unresolvable in
-  // workers, which do not see the page's import map): then decoding falls back to this thread.
-  _startWorker() {
-    if (this._workerReady) return this._workerReady;
-    this._workerReady = new Promise((resolve) => {
-      let worker;
+  _releaseOwnDecoder() {
+    if (!this._ownsDecoder || !this._decoder) return;
+    this._ownsDecoder = false;
+    this._decoder.then((d) => (d.terminate ? d.terminate() : d.destroy()), () => {});
+  }
+
+  // The package's own decoder, made on first use: a worker pool, or (no workers, or they cannot
+  // start) a decoder on this thread. A failure to load the decoder at all rejects every parse.
+  _getDecoder() {
+    if (!this._decoder) {
+      this._ownsDecoder = true;
+      this._decoder = this._createOwnDecoder();
+      this._decoder.catch(() => { this._decoder = null; this._ownsDecoder = false; });  // retried next time
+    }
+    return this._decoder;
+  }
+
+  async _createOwnDecoder() {
+    const { workerUrl, workers, ...options } = this.decoderOptions;
+    if (this.useWorker) {
       try {
-        worker = new Worker(new URL('./decode-worker.js', import.meta.url), { type: 'module' });
+        return await createWorkerDecoder({ ...options, workerUrl, workers });
       } catch (err) {
-        resolve(null);
-        return;
+        if (err && err.code !== 'WORKER') throw loadError(err);
+        console.warn(`RigLoader: decoding on the main thread: ${err.message}`);
+        this.useWorker = false;
       }
-      const timer = setTimeout(() => { worker.terminate(); resolve(null); }, 10000);
-      worker.onerror = (event) => {
-        event.preventDefault();
-        clearTimeout(timer);
-        worker.terminate();
-        this._failPending('decoder worker failed');
-        this._worker = null;
-        this._workerReady = null;
-        this.useWorker = false;   // later decodes run on this thread
-        resolve(null);
-      };
-      worker.onmessage = (event) => {
-        const msg = event.data;
-        if (msg && msg.ready) { clearTimeout(timer); this._worker = worker; resolve(worker); return; }
-        const pending = this._pending.get(msg.id);
-        if (!pending) return;
-        this._pending.delete(msg.id);
-        if (msg.error) pending.reject(loadError(msg.error));
-        else pending.resolve(msg.segment);
-      };
-    });
-    return this._workerReady;
-  }
-
-  _decodeInWorker(worker, bytes) {
-    const id = this._nextId++;
-    // Transfer a private copy unless the view spans its whole buffer (then transfer it directly).
-    const owned = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength ? bytes : bytes.slice();
-    return new Promise((resolve, reject) => {
-      this._pending.set(id, { resolve, reject });
-      worker.postMessage({ id, bytes: owned.buffer, limits: this.limits }, [owned.buffer]);
-    });
-  }
-
-  _failPending(message) {
-    for (const { reject } of this._pending.values()) reject(loadError({ message, code: 'WORKER' }));
-    this._pending.clear();
+    }
+    try {
+      return await createDecoder(options);
+    } catch (err) {
+      throw loadError(err);
+    }
   }
 }
 
-// The decoder's default maxInputBytes: a bigger body could not be decoded anyway.
-const MAX_SEGMENT_BYTES = 256 * 1024 * 1024;
-
-// Errors of this loader name it, as three's own loaders do ("RigLoader: ...").
-function loadError(init) {
-  return new RigLoadError({ ...init, message: `RigLoader: ${init.message}` });
+// Errors of this loader name it, as three's own loaders do ("RigLoader: ..."). A decoder's
+// error keeps its code and JSON path; one without a code (a bug, not bad input) is INTERNAL.
+function loadError(err) {
+  if (err instanceof RigLoadError) return err;
+  const message = err && err.message ? err.message : String(err);
+  return new RigLoadError({
+    message: `RigLoader: ${message}`,
+    code: err && err.code !== undefined ? String(err.code) : 'INTERNAL',
+    path: err && err.path ? String(err.path) : '',
+    url: err && err.url ? String(err.url) : '',
+  });
 }
 
 // A plain copy of the limits option, checked now so that a typo fails at construction rather
@@ -159,11 +164,18 @@ function checkedLimits(limits) {
   return out;
 }
 
-/** Fetches `url` into a Uint8Array of at most `maxBytes`, streaming (with onProgress({loaded,
- *  total, lengthComputable}) when given) so that a body without Content-Length is cut at the cap.
+// A ProgressEvent like three's FileLoader gives, where the platform has the class (pages,
+// workers); a plain object with the same fields elsewhere (Node.js).
+function progressEvent(loaded, total) {
+  const init = { loaded, total, lengthComputable: total > 0 };
+  return typeof ProgressEvent === 'function' ? new ProgressEvent('progress', init) : init;
+}
+
+/** Fetches `url` into a Uint8Array of at most `maxBytes`, streaming (with onProgress(ProgressEvent) when
+ *  given) so that a body without Content-Length is cut at the cap.
  *  Failures are RigLoadError with code NETWORK, HTTP_<status> or TOO_LARGE and a message prefixed
  *  with `who` (the class doing the fetch). Shared by RigLoader and SegmentTimeline. */
-export async function fetchBytes(url, { who, init = {}, maxBytes = MAX_SEGMENT_BYTES, onProgress } = {}) {
+export async function fetchBytes(url, { who, init = {}, maxBytes = DEFAULT_LIMITS.maxInputBytes, onProgress } = {}) {
   const fail = (message, code) => new RigLoadError({ message: `${who}: ${message}`, code, url });
   let response;
   try {
@@ -194,7 +206,7 @@ export async function fetchBytes(url, { who, init = {}, maxBytes = MAX_SEGMENT_B
     loaded += value.length;
     if (loaded > maxBytes) { reader.cancel().catch(() => {}); throw tooLarge(); }
     chunks.push(value);
-    if (onProgress) onProgress({ loaded, total, lengthComputable: total > 0 });
+    if (onProgress) onProgress(progressEvent(loaded, total));
   }
   const bytes = new Uint8Array(loaded);
   let at = 0;

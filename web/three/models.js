@@ -1,11 +1,12 @@
 // Scene objects for decoded rigs: a skinned humanoid (20-bone Skeleton + procedurally generated
-// SkinnedMesh in the DESIGN.md rest pose), a ball, and a generic rig drawn as points and lines so
+// SkinnedMesh in the rest pose of docs/skeleton.md), a ball, and a generic rig drawn as points and lines so
 // that no rig type is silently dropped. Each model exposes the same small interface:
 //   object (THREE.Object3D to add to a scene), setPose(pose), jointPositions(), dispose().
 import * as THREE from 'three';
 import {
   HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINTS, HUMANOID_JOINT_COUNT,
-  OFFSET_JOINTS, DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig, isBallRig,
+  OFFSET_JOINTS, DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig, isBallRig, offsetJointPosition,
+  worldRotations,
 } from './skeleton.js';
 
 // Next joint along each chain: the skin around a joint blends with it.
@@ -67,8 +68,9 @@ export class HumanoidModel {
       return bone;
     });
     for (let i = 1; i < HUMANOID_JOINT_COUNT; i++) this.bones[HUMANOID_PARENTS[i]].add(this.bones[i]);
-    const bindOffsets = firstFrameOffsets(rig);
-    this._placeBones(bindOffsets, null);
+    this._localRotations = this.bones.map((bone) => bone.quaternion);  // the bones' own objects
+    // The bind pose: the first frame's offsets, taken into the T-pose frames (identity rotations).
+    this._placeBones(firstFrameOffsets(rig), Array.from({ length: HUMANOID_JOINT_COUNT }, () => new THREE.Quaternion()));
     this.skeleton = new THREE.Skeleton(this.bones);
     const material = new THREE.MeshStandardMaterial({
       color: options.color ?? colorForId(rig.id), roughness: 0.7, metalness: 0.05 });
@@ -84,41 +86,35 @@ export class HumanoidModel {
     this._pose = null;
   }
 
-  // Local positions of every bone: along the parent's bone, or from an offset (DESIGN.md).
-  _placeBones(offsets, worldRot) {
+  // Local positions of every bone: along the parent's bone, or from an offset
+  // (docs/skeleton.md, "Positions"). offsets[k] is boneOff entry k (world space) or null for the
+  // model default; frames[j] is the world rotation of joint j for the joints offsets hang from.
+  _placeBones(offsets, frames) {
+    const applyFrameInverse = (v, frameJoint) => {
+      tmpV.fromArray(v).applyQuaternion(tmpQ2.copy(frames[frameJoint]).invert()).toArray(v);
+    };
     for (let i = 1; i < HUMANOID_JOINT_COUNT; i++) {
-      const p = HUMANOID_PARENTS[i];
       const bone = this.bones[i];
       const k = OFFSET_JOINTS[i];
-      if (k === undefined) { bone.position.set(0, this.lengths[p], 0); continue; }
-      const atNeck = i === 12 || i === 15;       // shoulders hang off baseNeck, hips off the pelvis
-      const base = atNeck ? this.lengths[11] : 0; // P_18 = P_11 + W_11 (0, len_11, 0)
-      if (offsets && offsets[k]) {
-        // world-space offset -> frame of the parent bone (pelvis W_0, or spine4 W_11)
-        tmpV.fromArray(offsets[k]);
-        if (worldRot) tmpV.applyQuaternion(tmpQ2.copy(worldRot[atNeck ? 1 : 0]).invert());
-      } else {
-        tmpV.fromArray(DEFAULT_OFFSETS[k]);
-      }
-      bone.position.set(tmpV.x, tmpV.y + base, tmpV.z);
+      if (k === undefined) { bone.position.set(0, this.lengths[HUMANOID_PARENTS[i]], 0); continue; }
+      const offset = offsets && frames ? offsets[k] : null;
+      bone.position.fromArray(offsetJointPosition(i, offset, applyFrameInverse, this.lengths, tmpPosition));
     }
   }
 
-  /** Applies a sampled pose {loc, rot (80 numbers, normalised xyzw), off (numOff*3)}:
-   *  W_i = W_parent * R_i * q_i, root at loc, offset joints from boneOff when present. */
+  /** Applies a sampled pose (rigstream's createPose/samplePair shape: loc, boneRot normalised
+   *  xyzw, boneOff): W_i = W_parent * R_i * q_i, root at loc, offset joints from boneOff when
+   *  the rig has all four (as rig.pose() does), the model defaults otherwise. */
   setPose(pose) {
     const b = this.bones;
     b[0].position.set(pose.loc[0], pose.loc[1], pose.loc[2]);
     for (let i = 0; i < HUMANOID_JOINT_COUNT; i++) {
-      tmpQ.set(pose.rot[i * 4], pose.rot[i * 4 + 1], pose.rot[i * 4 + 2], pose.rot[i * 4 + 3]);
+      tmpQ.fromArray(pose.boneRot, i * 4);
       b[i].quaternion.fromArray(HUMANOID_REST_ROTATIONS[i]).multiply(tmpQ);
     }
-    const numOff = pose.off.length / 3;
-    if (numOff > 0) {
-      const w0 = b[0].quaternion.clone();
-      const w11 = w0.clone().multiply(b[9].quaternion).multiply(b[10].quaternion).multiply(b[11].quaternion);
-      const offsets = [0, 1, 2, 3].map((k) => (k < numOff ? [pose.off[k * 3], pose.off[k * 3 + 1], pose.off[k * 3 + 2]] : null));
-      this._placeBones(offsets, [w0, w11]);
+    if (pose.boneOff.length >= OFFSET_COUNT * 3) {
+      for (let k = 0; k < OFFSET_COUNT; k++) poseOffsets[k] = finiteTriple(pose.boneOff, k * 3, poseOffsetValues[k]);
+      this._placeBones(poseOffsets, worldRotations(this._localRotations, poseFrames));
     } else {
       this._placeBones(null, null);
     }
@@ -143,14 +139,22 @@ export class HumanoidModel {
   }
 }
 
+const OFFSET_COUNT = DEFAULT_OFFSETS.length;
+const tmpPosition = [0, 0, 0];
+const poseFrames = Array.from({ length: HUMANOID_JOINT_COUNT }, () => new THREE.Quaternion());
+const poseOffsets = new Array(OFFSET_COUNT).fill(null);
+const poseOffsetValues = Array.from({ length: OFFSET_COUNT }, () => [0, 0, 0]);
+
+// values[at..at+2] into out, or null (the model default) when one is not finite (hostile input).
+function finiteTriple(values, at, out) {
+  out[0] = values[at]; out[1] = values[at + 1]; out[2] = values[at + 2];
+  return out.every(Number.isFinite) ? out : null;
+}
+
+// The bind pose: the first frame's offsets (the rig's proportions) when it has all four.
 function firstFrameOffsets(rig) {
-  if (!rig.boneOff || !(rig.numOff > 0) || rig.boneOff.length < rig.numOff * 3) return null;
-  const out = [0, 1, 2, 3].map((k) => {
-    if (k >= rig.numOff) return null;
-    const v = [rig.boneOff[k * 3], rig.boneOff[k * 3 + 1], rig.boneOff[k * 3 + 2]];
-    return v.every(Number.isFinite) ? v : null;
-  });
-  return out;
+  if (!rig.boneOff || !(rig.numOff >= OFFSET_COUNT) || rig.boneOff.length < rig.numOff * 3) return null;
+  return Array.from({ length: OFFSET_COUNT }, (_, k) => finiteTriple(rig.boneOff, k * 3, [0, 0, 0]));
 }
 
 // --- geometry: tubes around the bones in the bind pose, merged, with smooth skin weights.
@@ -271,7 +275,7 @@ export class BallModel {
   }
   setPose(pose) {
     this.mesh.position.set(pose.loc[0], pose.loc[1], pose.loc[2]);
-    if (pose.rot.length >= 4) this.mesh.quaternion.set(pose.rot[0], pose.rot[1], pose.rot[2], pose.rot[3]);
+    if (pose.boneRot.length >= 4) this.mesh.quaternion.fromArray(pose.boneRot, 0);
   }
   jointPositions() {
     this.mesh.updateMatrixWorld(true);
@@ -317,10 +321,10 @@ export class GenericRigModel {
   }
   setPose(pose) {
     this.root.position.set(pose.loc[0], pose.loc[1], pose.loc[2]);
-    if (pose.rot.length >= 4) this.root.quaternion.set(pose.rot[0], pose.rot[1], pose.rot[2], pose.rot[3]);
+    if (pose.boneRot.length >= 4) this.root.quaternion.fromArray(pose.boneRot, 0);
     const line = this.lineGeometry.attributes.position;
     for (let k = 0; k < this.numOff; k++) {
-      const x = pose.loc[0] + pose.off[k * 3], y = pose.loc[1] + pose.off[k * 3 + 1], z = pose.loc[2] + pose.off[k * 3 + 2];
+      const x = pose.loc[0] + pose.boneOff[k * 3], y = pose.loc[1] + pose.boneOff[k * 3 + 1], z = pose.loc[2] + pose.boneOff[k * 3 + 2];
       this.points[k].position.set(x, y, z);
       line.setXYZ(k * 2, pose.loc[0], pose.loc[1], pose.loc[2]);
       line.setXYZ(k * 2 + 1, x, y, z);

@@ -4,16 +4,19 @@
 // stale state behind. Live sources are followed at a target latency with a jitter buffer and
 // catch-up.
 import * as THREE from 'three';
-import { RigLoader } from './loader.js';
+import { RigLoader, RigLoadError } from './loader.js';
 import { SegmentTimeline } from './timeline.js';
 import { createRigModel } from './models.js';
-import { sampleRig, createPoseBuffer } from './sampling.js';
+import { samplePair, createPose } from 'rigstream';
 
 export class RigPlayer extends EventTarget {
   /**
    * @param options {
    *   parent: THREE.Object3D the rigs are added to (default: this.object, a Group you add yourself),
-   *   loader: RigLoader (default: a new one), timeline: SegmentTimeline options,
+   *   loader: RigLoader (default: a new one, made with the options below),
+   *   decoder: a rigstream decoder or worker pool for that loader (RigLoader#setDecoder),
+   *   worker, workers, limits, wasmUrl, wasmBinary, workerUrl: RigLoader options,
+   *   timeline: SegmentTimeline options,
    *   modelOptions(rig) -> {color} per rig, loop = true, speed = 1,
    *   targetLatency (seconds, live; default: the manifest's, else 3 segments' worth),
    *   maxRigs = 512 (rigs drawn at most; more are skipped with one 'riglimit' event) }
@@ -23,7 +26,7 @@ export class RigPlayer extends EventTarget {
     this.object = new THREE.Group();
     this.object.name = 'rigstream';
     this.parent = options.parent ?? this.object;
-    this.loader = options.loader ?? new RigLoader();
+    this.loader = options.loader ?? new RigLoader(undefined, loaderOptions(options));
     this._ownsLoader = !options.loader;
     this.timelineOptions = options.timeline ?? {};
     this.modelOptions = options.modelOptions ?? (() => ({}));
@@ -59,6 +62,8 @@ export class RigPlayer extends EventTarget {
     if (this.timeline !== timeline) return;
     this.frame = timeline.live ? this._liveStartFrame() : (timeline.startFrame ?? 0);
     await timeline.ensure(Math.floor(this.frame));
+    if (this.timeline !== timeline) return;
+    if (!timeline.live) checkSomethingDecoded(timeline, url);
     this._apply();
   }
 
@@ -174,8 +179,9 @@ export class RigPlayer extends EventTarget {
       if (!model) continue;
       const b = t > 0 ? timeline.lookup(id, f0 + 1) : null;
       const pose = this._poseBuffer(id, a.rig);
-      if (b) sampleRig(a.rig, a.index, b.rig, b.index, t, pose);
-      else sampleRig(a.rig, a.index, a.rig, a.index, 0, pose);
+      if (b) samplePair(a.rig, a.index, b.rig, b.index, t, pose);
+      else samplePair(a.rig, a.index, a.rig, a.index, 0, pose);
+      pose.frame = this.frame;
       model.setPose(pose);
       model.object.visible = !this._hidden.has(id);
       visible.add(id);
@@ -190,8 +196,8 @@ export class RigPlayer extends EventTarget {
 
   _poseBuffer(id, rig) {
     let pose = this._poses.get(id);
-    if (!pose || pose.rot.length !== rig.numRot * 4 || pose.off.length !== rig.numOff * 3) {
-      pose = createPoseBuffer(rig);
+    if (!pose || pose.boneRot.length !== rig.numRot * 4 || pose.boneOff.length !== rig.numOff * 3 || pose.boneLen.length !== rig.numLen) {
+      pose = createPose(rig);
       this._poses.set(id, pose);
     }
     return pose;
@@ -311,6 +317,27 @@ export function liveControl(latency, buffered, target, stalled = false, fps = 30
   if (latency > target * 1.25 + 0.25) return { rate: 1.25, mode: 'catching-up' };
   if (latency < target * 0.6) return { rate: 0.9, mode: 'slowing' };
   return { rate: 1, mode: 'live' };
+}
+
+// A recorded source whose first segments all failed (and none decoded) cannot be played: say so
+// instead of showing an empty scene. The error is the first segment's, renamed for the player.
+function checkSomethingDecoded(timeline, url) {
+  const first = timeline.entriesAt(Math.floor(timeline.startFrame ?? 0));
+  if (timeline.cachedCount > 0 || !first.length || !first.every((e) => e.status === 'error')) return;
+  const cause = first[0].error || {};
+  throw new RigLoadError({
+    message: `RigPlayer: no segment of ${url} could be decoded (${first.length} tried; first: ${cause.message || cause})`,
+    code: cause.code || 'INTERNAL', path: cause.path || '', url: cause.url || first[0].url,
+  });
+}
+
+// The RigLoader options among a player's options.
+function loaderOptions(options) {
+  const out = {};
+  for (const key of ['decoder', 'worker', 'workers', 'limits', 'wasmUrl', 'wasmBinary', 'workerUrl']) {
+    if (options[key] !== undefined) out[key] = options[key];
+  }
+  return out;
 }
 
 function sameSet(a, b) {

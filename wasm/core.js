@@ -1,0 +1,474 @@
+// The decoder classes of the package (Decoder, Segment, Rig, errors) over an instantiated
+// WebAssembly module (C ABI of include/rigstream/rigstream.h). Platform-free: the entry points
+// (index.js for browsers and bundlers, node.js, inline.js) find the module, worker.js runs it off
+// the main thread, and all of them build their decoders here.
+//
+// View lifetime (docs/npm.md): rig.loc / boneRot / boneOff / boneLen are Float32Array views of
+// WASM memory, re-derived on every access from the current memory.buffer. A view you keep stays
+// correct until the next decode() or free() on the same decoder; after that it may be detached
+// (length 0). It never shows another segment's data: free() detaches every outstanding view
+// (memory.grow(0)) before the freed memory can be reused, and a freed segment's getters throw.
+
+import { instantiate } from './runtime.js';
+import { sampleRig } from './sample.js';
+import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, HUMANOID_JOINT_COUNT } from './constants.js';
+
+const STRING_ID = RIG_STRINGS.id, STRING_TYPE = RIG_STRINGS.type, STRING_NAME = RIG_STRINGS.name;
+const NUM_ROT = RIG_NUMS.numRot, NUM_OFF = RIG_NUMS.numOff, NUM_LEN = RIG_NUMS.numLen;
+// Held by this module only: Decoder, Segment and Rig cannot be constructed from outside.
+const INTERNAL = Symbol('rigstream.internal');
+const POSITION_FLOATS = HUMANOID_JOINT_COUNT * 3;
+const POSE_FLOATS = POSITION_FLOATS + HUMANOID_JOINT_COUNT * 4;  // rs_rig_pose: positions + world rotations
+const utf8Decoder = new TextDecoder('utf-8');
+const utf8Encoder = new TextEncoder();
+
+/** A segment could not be decoded: `code` is the C++ error code's name, `path` its JSON path. */
+export class RigDecodeError extends Error {
+  constructor(code, path, detail) {
+    super(path ? `${path}: ${detail}` : detail);
+    this.name = 'RigDecodeError';
+    this.code = code;
+    this.path = path;
+    this.detail = detail;
+  }
+}
+
+/** A freed segment (or a destroyed decoder) was used. */
+export class SegmentFreedError extends Error {
+  constructor(what) {
+    super(`rigstream: ${what}`);
+    this.name = 'SegmentFreedError';
+    this.code = 'SEGMENT_FREED';
+  }
+}
+
+function invalidArgument(detail) {
+  return new RigDecodeError('INVALID_ARGUMENT', '', detail);
+}
+
+function asBytes(input) {
+  if (input instanceof Uint8Array) return input;
+  if (input instanceof ArrayBuffer) return new Uint8Array(input);
+  if (ArrayBuffer.isView(input)) return new Uint8Array(input.buffer, input.byteOffset, input.byteLength);
+  if (typeof SharedArrayBuffer !== 'undefined' && input instanceof SharedArrayBuffer) return new Uint8Array(input);
+  throw invalidArgument(`decode() takes a Uint8Array, an ArrayBuffer or a string, not ${input === null ? 'null' : typeof input}`);
+}
+
+// The WASM instance, its C decoder handle and bookkeeping shared by a decoder's segments.
+class Core {
+  constructor(runtime, options) {
+    this.x = runtime.exports;
+    this.memory = runtime.memory;
+    this.variant = runtime.variant;
+    this.live = new Set();
+    this.handle = this.x.rs_decoder_create();
+    this.scratch = this.x.rs_alloc(8);  // out-pointer and length slots
+    if (!this.handle || !this.scratch) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot create a decoder');
+    this.configure(options);
+  }
+
+  configure(options) {
+    const limits = options.limits || {};
+    for (const [name, value] of Object.entries(limits)) {
+      if (!(name in LIMITS)) throw invalidArgument(`unknown limit ${name}`);
+      if (this.x.rs_decoder_set_limit(this.handle, LIMITS[name], value) !== 0) {
+        throw invalidArgument(`limits.${name} must be a non-negative integer in range, got ${value}`);
+      }
+    }
+    if (options.strictVersion !== undefined) this.x.rs_decoder_set_strict_version(this.handle, options.strictVersion ? 1 : 0);
+    this.maxInputBytes = this.x.rs_decoder_get_limit(this.handle, LIMITS.maxInputBytes);
+  }
+
+  u32(pointer) {
+    return new Uint32Array(this.memory.buffer, pointer, 1)[0];
+  }
+
+  // A C string returned as pointer + length (length written to the scratch slot).
+  string(pointer) {
+    const length = this.u32(this.scratch + 4);
+    return length === 0 ? '' : utf8Decoder.decode(new Uint8Array(this.memory.buffer, pointer >>> 0, length));
+  }
+
+  allocate(size) {
+    const pointer = this.x.rs_alloc(size) >>> 0;
+    if (pointer === 0) throw new RigDecodeError('OUT_OF_MEMORY', '', `cannot allocate ${size} bytes for the input`);
+    return pointer;
+  }
+
+  tooLarge(size) {
+    return new RigDecodeError('INPUT_TOO_LARGE', '',
+      `input is ${size} bytes, more than the limit of ${this.maxInputBytes} bytes`);
+  }
+
+  // Copies the input into WASM memory; returns [pointer, size].
+  copyIn(input) {
+    if (typeof input === 'string') return this.copyInString(input);
+    const bytes = asBytes(input);
+    if (bytes.length > this.maxInputBytes) throw this.tooLarge(bytes.length);
+    const pointer = this.allocate(bytes.length);
+    new Uint8Array(this.memory.buffer, pointer, bytes.length).set(bytes);
+    return [pointer, bytes.length];
+  }
+
+  copyInString(text) {
+    // Each UTF-16 unit becomes at least 1 and at most 3 UTF-8 bytes.
+    if (text.length > this.maxInputBytes) throw this.tooLarge(text.length);
+    if (text.length > (1 << 22)) {
+      return this.copyIn(utf8Encoder.encode(text));  // exact size instead of a 3x buffer
+    }
+    const capacity = text.length * 3;
+    const pointer = this.allocate(capacity);
+    const { written } = utf8Encoder.encodeInto(text, new Uint8Array(this.memory.buffer, pointer, capacity));
+    return [pointer, written];
+  }
+
+  lastError(code) {
+    const name = utf8Decoder.decode(this.cString(this.x.rs_error_code_name(code)));
+    const path = this.string(this.x.rs_last_error_path(this.handle, this.scratch + 4));
+    const message = this.string(this.x.rs_last_error_message(this.handle, this.scratch + 4));
+    return new RigDecodeError(name, path, message);
+  }
+
+  cString(pointer) {
+    const heap = new Uint8Array(this.memory.buffer);
+    let end = pointer >>> 0;
+    while (heap[end] !== 0) end++;
+    return heap.subarray(pointer >>> 0, end);
+  }
+
+  // After a trap (the engine's stack exhausted, or an abort on allocation failure) the module's
+  // state cannot be trusted: its stack pointer is not restored. The decoder refuses further work.
+  checkUsable() {
+    if (this.trapped) {
+      throw new RigDecodeError('OUT_OF_MEMORY', '', `the WebAssembly module trapped earlier (${this.trapped}); create a new decoder`);
+    }
+  }
+
+  callModule(fn) {
+    try {
+      return fn();
+    } catch (error) {
+      if (error instanceof RigDecodeError) throw error;
+      this.trapped = String(error && error.message ? error.message : error);
+      throw new RigDecodeError('OUT_OF_MEMORY', '', `the WebAssembly module trapped (${this.trapped}); create a new decoder`);
+    }
+  }
+
+  decode(input) {
+    this.checkUsable();
+    const [pointer, size] = this.copyIn(input);
+    let code;
+    try {
+      code = this.callModule(() => this.x.rs_decode(this.handle, pointer, size, this.scratch));
+    } finally {
+      if (!this.trapped) this.x.rs_free(pointer);  // a trapped module is not called again
+    }
+    if (code !== 0) throw this.lastError(code);
+    const segmentPointer = this.u32(this.scratch);
+    try {
+      const segment = new Segment(INTERNAL, this, segmentPointer);
+      this.live.add(segment);
+      return segment;
+    } catch (error) {
+      this.x.rs_segment_free(segmentPointer);
+      throw error;
+    }
+  }
+
+  // Runs rs_rig_pose into a scratch area of WASM memory and copies the result into `out`.
+  pose(segmentPointer, index, frame, out) {
+    if (!this.poseScratch) {
+      this.poseScratch = this.x.rs_alloc(POSE_FLOATS * 4) >>> 0;
+      if (!this.poseScratch) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot allocate pose scratch');
+    }
+    this.checkUsable();
+    const code = this.callModule(() => this.x.rs_rig_pose(segmentPointer, index, frame, this.poseScratch, this.poseScratch + POSITION_FLOATS * 4));
+    if (code !== 0) return false;
+    const floats = new Float32Array(this.memory.buffer, this.poseScratch, POSE_FLOATS);
+    out.positions.set(floats.subarray(0, POSITION_FLOATS));
+    out.rotations.set(floats.subarray(POSITION_FLOATS, POSE_FLOATS));
+    return true;
+  }
+
+  release(segment, pointer) {
+    this.live.delete(segment);
+    if (!this.trapped) this.x.rs_segment_free(pointer);
+    // Detach every view handed out so far: the freed bytes may hold another segment next.
+    this.memory.grow(0);
+  }
+}
+
+/**
+ * One decoded rig. Metadata are plain properties; the float fields are getters returning views
+ * of WASM memory (see the view lifetime rule at the top of this file).
+ */
+class Rig {
+  #state;
+  #ranges;   // [byteOffset, count] per field
+  #views = [null, null, null, null];
+  #core;
+  #segmentPointer;
+
+  constructor(token, state, core, segmentPointer, index) {
+    if (token !== INTERNAL) throw new TypeError('rigstream: rigs come from decoder.decode()');
+    const x = core.x;
+    this.#state = state;
+    this.#core = core;
+    this.#segmentPointer = segmentPointer;
+    this.index = index;
+    this.id = core.string(x.rs_rig_string(segmentPointer, index, STRING_ID, core.scratch + 4));
+    this.type = core.string(x.rs_rig_string(segmentPointer, index, STRING_TYPE, core.scratch + 4));
+    this.name = core.string(x.rs_rig_string(segmentPointer, index, STRING_NAME, core.scratch + 4));
+    this.startFrame = x.rs_rig_start_frame(segmentPointer, index);
+    this.endFrame = x.rs_rig_end_frame(segmentPointer, index);
+    this.frameCount = this.endFrame - this.startFrame + 1;
+    this.numRot = x.rs_rig_num(segmentPointer, index, NUM_ROT) >>> 0;
+    this.numOff = x.rs_rig_num(segmentPointer, index, NUM_OFF) >>> 0;
+    this.numLen = x.rs_rig_num(segmentPointer, index, NUM_LEN) >>> 0;
+    this.#ranges = FIELD_NAMES.map((_, field) => [
+      state.arena + 4 * (x.rs_rig_field_offset(segmentPointer, index, field) >>> 0),
+      x.rs_rig_field_count(segmentPointer, index, field) >>> 0,
+    ]);
+  }
+
+  #view(field) {
+    const state = this.#state;
+    if (!state.alive) throw new SegmentFreedError(`rig ${JSON.stringify(this.id)} belongs to a freed segment`);
+    const buffer = state.memory.buffer;
+    const cached = this.#views[field];
+    if (cached && cached.buffer === buffer) return cached;
+    const [byteOffset, count] = this.#ranges[field];
+    const view = new Float32Array(buffer, byteOffset, count);
+    this.#views[field] = view;
+    return view;
+  }
+
+  /** Root locations, xyz per frame. */
+  get loc() { return this.#view(0); }
+  /** Joint rotations, xyzw per joint per frame (as decoded: not normalised). */
+  get boneRot() { return this.#view(1); }
+  /** Bone offsets, xyz per offset per frame. */
+  get boneOff() { return this.#view(2); }
+  /** Bone lengths, one per length. */
+  get boneLen() { return this.#view(3); }
+
+  /** A copy that outlives the segment: the same properties, arrays in their own buffers. */
+  copy() {
+    return {
+      id: this.id, type: this.type, name: this.name, startFrame: this.startFrame,
+      endFrame: this.endFrame, frameCount: this.frameCount, numRot: this.numRot,
+      numOff: this.numOff, numLen: this.numLen,
+      loc: this.loc.slice(), boneRot: this.boneRot.slice(), boneOff: this.boneOff.slice(),
+      boneLen: this.boneLen.slice(),
+    };
+  }
+
+  /** The pose at an absolute, possibly fractional frame (see sampleRig). */
+  sample(frame, out) {
+    return sampleRig(this, frame, out);
+  }
+
+  /**
+   * Forward kinematics of a humanoid (numRot 20) at an absolute, possibly fractional frame,
+   * computed in WASM by the C++ pose maths (docs/skeleton.md): { frame, positions
+   * (20 joints x xyz, seed order), rotations (20 world quaternions xyzw) }, own arrays; `out`
+   * (a previous result) is reused. Throws RigDecodeError INVALID_ARGUMENT for other rigs or a NaN frame.
+   */
+  pose(frame, out) {
+    if (!this.#state.alive) throw new SegmentFreedError(`rig ${JSON.stringify(this.id)} belongs to a freed segment`);
+    if (typeof frame !== 'number') throw invalidArgument(`pose frame must be a number, got ${typeof frame}`);
+    const result = out || { frame: 0, positions: new Float32Array(POSITION_FLOATS), rotations: new Float32Array(POSE_FLOATS - POSITION_FLOATS) };
+    if (!this.#core.pose(this.#segmentPointer, this.index, frame, result)) {
+      throw invalidArgument(`rig ${JSON.stringify(this.id)} cannot be posed at frame ${frame} (needs numRot 20, has ${this.numRot})`);
+    }
+    result.frame = Math.min(Math.max(frame, this.startFrame), this.endFrame);
+    return result;
+  }
+
+  toJSON() {
+    return this.copy();
+  }
+}
+
+/** A decoded segment. Call free() when done (idempotent); its rigs' arrays die with it. */
+class Segment {
+  #state;
+  #core;
+  #pointer;
+
+  constructor(token, core, pointer) {
+    if (token !== INTERNAL) throw new TypeError('rigstream: segments come from decoder.decode()');
+    const x = core.x;
+    this.#core = core;
+    this.#pointer = pointer;
+    this.#state = {
+      alive: true,
+      memory: core.memory,
+      arena: x.rs_segment_arena(pointer) >>> 0,
+      arenaCount: x.rs_segment_arena_count(pointer) >>> 0,
+    };
+    this.version = core.string(x.rs_segment_version(pointer, core.scratch + 4));
+    this.startFrame = x.rs_segment_start_frame(pointer);
+    this.endFrame = x.rs_segment_end_frame(pointer);
+    this.fps = x.rs_segment_fps(pointer);
+    const count = x.rs_segment_rig_count(pointer) >>> 0;
+    const rigs = [];
+    for (let i = 0; i < count; i++) rigs.push(new Rig(INTERNAL, this.#state, core, pointer, i));
+    this.rigs = Object.freeze(rigs);
+  }
+
+  /** True once free() has run. */
+  get freed() { return !this.#state.alive; }
+
+  /** Frame count of the header's range. */
+  get frameCount() { return this.endFrame - this.startFrame + 1; }
+
+  /** Releases the WASM memory; later access to rig arrays throws SegmentFreedError. Idempotent. */
+  free() {
+    if (!this.#state.alive) return;
+    this.#state.alive = false;
+    this.#core.release(this, this.#pointer);
+  }
+
+  /** The rig with this id, or undefined. */
+  rig(id) {
+    return this.rigs.find((rig) => rig.id === id);
+  }
+
+  /**
+   * A copy that outlives the segment (plain objects, the shape of a Segment without methods).
+   * All rigs' arrays are views of ONE new ArrayBuffer (`arrays.buffer`), so it transfers cheaply.
+   */
+  toArrays() {
+    const state = this.#state;
+    if (!state.alive) throw new SegmentFreedError('toArrays() on a freed segment');
+    const arena = new Float32Array(state.memory.buffer, state.arena, state.arenaCount).slice();
+    const rigs = this.rigs.map((rig) => {
+      const part = (view) => arena.subarray((view.byteOffset - state.arena) / 4, (view.byteOffset - state.arena) / 4 + view.length);
+      return {
+        id: rig.id, type: rig.type, name: rig.name, startFrame: rig.startFrame, endFrame: rig.endFrame,
+        frameCount: rig.frameCount, numRot: rig.numRot, numOff: rig.numOff, numLen: rig.numLen,
+        loc: part(rig.loc), boneRot: part(rig.boneRot), boneOff: part(rig.boneOff), boneLen: part(rig.boneLen),
+      };
+    });
+    return {
+      version: this.version, startFrame: this.startFrame, endFrame: this.endFrame, fps: this.fps,
+      rigs, buffer: arena.buffer,
+    };
+  }
+
+  toJSON() {
+    const arrays = this.toArrays();
+    delete arrays.buffer;
+    return arrays;
+  }
+}
+
+// `using segment = decoder.decode(bytes)` frees the segment at the end of the block.
+if (typeof Symbol.dispose === 'symbol') {
+  Segment.prototype[Symbol.dispose] = function dispose() { this.free(); };
+}
+
+/** A decoder bound to its own WebAssembly instance. Obtain one with `await createDecoder()`. */
+class Decoder {
+  #core;
+
+  constructor(token, core) {
+    if (token !== INTERNAL) throw new TypeError('rigstream: use `await createDecoder()`');
+    this.#core = core;
+  }
+
+  #live() {
+    if (!this.#core) throw new SegmentFreedError('the decoder was destroyed');
+    return this.#core;
+  }
+
+  /** 'simd' or 'scalar': the module variant this decoder runs. */
+  get variant() { return this.#live().variant; }
+
+  /** Segments decoded and not yet freed. */
+  get liveSegments() { return this.#live().live.size; }
+
+  /** Bytes the C heap has allocated (malloc'ed and not freed): flat across decode/free cycles. */
+  heapUsed() { return this.#live().x.rs_heap_used(); }
+
+  /** Size of the WASM memory in bytes (grows, never shrinks). */
+  get memoryBytes() { return this.#live().memory.buffer.byteLength; }
+
+  /** The current limits (same names as the `limits` option). */
+  get limits() {
+    const core = this.#live();
+    const out = {};
+    for (const [name, index] of Object.entries(LIMITS)) out[name] = core.x.rs_decoder_get_limit(core.handle, index);
+    return out;
+  }
+
+  /**
+   * Decodes one segment (Uint8Array, any ArrayBuffer view, ArrayBuffer or string). Throws
+   * RigDecodeError (code, path) for bad input; the decoder stays usable.
+   */
+  decode(input) {
+    return this.#live().decode(input);
+  }
+
+  /** Decodes each input, calls fn(segment, index), frees the segment when fn returns or throws. */
+  decodeEach(inputs, fn) {
+    const results = [];
+    let index = 0;
+    for (const input of inputs) {
+      const segment = this.decode(input);
+      try {
+        results.push(fn(segment, index++));
+      } finally {
+        segment.free();
+      }
+    }
+    return results;
+  }
+
+  /** Decodes every input into copies (segment.toArrays()); nothing stays in WASM memory. */
+  decodeMany(inputs) {
+    return this.decodeEach(inputs, (segment) => segment.toArrays());
+  }
+
+  /**
+   * Streams segments from an (async) iterable of inputs. Each yielded segment is freed when the
+   * consumer asks for the next one or leaves the loop, so keep copies of what must outlive it.
+   */
+  async *stream(inputs) {
+    for await (const input of inputs) {
+      const segment = this.decode(input);
+      try {
+        yield segment;
+      } finally {
+        segment.free();
+      }
+    }
+  }
+
+  /** Frees every live segment and the decoder; later calls throw SegmentFreedError. Idempotent. */
+  destroy() {
+    const core = this.#core;
+    if (!core) return;
+    for (const segment of [...core.live]) segment.free();
+    if (!core.trapped) {
+      core.x.rs_decoder_destroy(core.handle);
+      core.x.rs_free(core.scratch);
+      if (core.poseScratch) core.x.rs_free(core.poseScratch);
+    }
+    this.#core = null;
+  }
+}
+
+if (typeof Symbol.dispose === 'symbol') {
+  Decoder.prototype[Symbol.dispose] = function dispose() { this.destroy(); };
+}
+
+/**
+ * A Decoder over a compiled module (instantiated here, on this thread). The entry points' own
+ * createDecoder() find the module and call this; worker.js calls it with the module it is sent.
+ */
+export async function createDecoderFromModule(wasmModule, variant, options = {}) {
+  const runtime = await instantiate(wasmModule);
+  return new Decoder(INTERNAL, new Core({ ...runtime, variant }, options));
+}

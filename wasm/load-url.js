@@ -1,0 +1,29 @@
+// The .wasm of browsers and bundlers: fetched from next to this file. Each variant's URL is a
+// literal `new URL('./file.wasm', import.meta.url)`, the pattern Vite, webpack 5, Parcel and
+// Rollup's URL plugins recognise statically, so they emit both files and rewrite the URLs with
+// no configuration.
+import { moduleLoader } from './load.js';
+import { wasmLoadError } from './runtime.js';
+
+/** The URL of a variant's .wasm next to this file. */
+export function defaultSource(variant) {
+  return variant === 'simd'
+    ? new URL('./rigstream-simd.wasm', import.meta.url)
+    : new URL('./rigstream-scalar.wasm', import.meta.url);
+}
+
+/** Fetches a .wasm, reporting the URL, status, content type and first bytes when it fails. */
+export async function fetchWasm(url) {
+  let response;
+  try {
+    response = await fetch(url, { credentials: 'same-origin' });
+  } catch (cause) {
+    throw wasmLoadError(url.href, { cause });
+  }
+  const contentType = response.headers.get('content-type') || '';
+  const bytes = new Uint8Array(await response.arrayBuffer());
+  if (!response.ok) throw wasmLoadError(url.href, { status: response.status, contentType, bytes });
+  return bytes;  // compileBytes checks that it is a module
+}
+
+export const loadModule = moduleLoader({ defaultSource, readUrl: fetchWasm });

@@ -1,0 +1,53 @@
+// The worker side of the package's one worker protocol (pool.js is the other side). Messages,
+// one reply per request, matched by `id`:
+//   { id, op: 'init', module, variant, options } -> { id, ok: true, result: { variant } }
+//       module: the WebAssembly.Module compiled by the main thread (so the worker never fetches
+//       or embeds the .wasm and works wherever the main thread could load it); must come first.
+//   { id, op: 'decode', input }                  -> { id, ok: true, result: SegmentArrays }
+//       all rig arrays view one ArrayBuffer (result.buffer), which is transferred: nothing stays
+//       allocated in the worker after a reply and nothing is copied on the way back.
+//   any failure                                  -> { id, ok: false, error: { name, code, path, detail, message } }
+import { createDecoderFromModule } from './core.js';
+
+/** A structured-clone-safe description of an error (pool.js revives it). */
+export function describeError(error) {
+  return {
+    name: error && error.name ? String(error.name) : 'Error',
+    code: error && error.code !== undefined ? String(error.code) : undefined,
+    path: error && error.path !== undefined ? String(error.path) : undefined,
+    detail: error && error.detail !== undefined ? String(error.detail) : undefined,
+    message: error && error.message ? String(error.message) : String(error),
+  };
+}
+
+/** Returns the message handler of a worker whose replies go through post(reply, transfer). */
+export function serve(post) {
+  let decoderPromise = null;
+  async function handle(message) {
+    if (message.op === 'init') {
+      if (decoderPromise) throw new Error('rigstream worker: init was already sent');
+      decoderPromise = createDecoderFromModule(message.module, message.variant, message.options || {});
+      const decoder = await decoderPromise;
+      return { result: { variant: decoder.variant }, transfer: [] };
+    }
+    if (message.op === 'decode') {
+      if (!decoderPromise) throw new Error('rigstream worker: send init before decode');
+      const segment = (await decoderPromise).decode(message.input);
+      try {
+        const result = segment.toArrays();
+        return { result, transfer: [result.buffer] };
+      } finally {
+        segment.free();
+      }
+    }
+    throw new Error(`rigstream worker: unknown op ${JSON.stringify(message && message.op)}`);
+  }
+  return async (message) => {
+    try {
+      const { result, transfer } = await handle(message);
+      post({ id: message.id, ok: true, result }, transfer);
+    } catch (error) {
+      post({ id: message && message.id, ok: false, error: describeError(error) }, []);
+    }
+  };
+}
