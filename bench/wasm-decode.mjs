@@ -1,12 +1,13 @@
 // Benchmark (not a test): decode throughput of the WASM decoder in Node (SIMD and scalar) against
 // the native decoder (`rigstream decode FILE --repeat N`) on the same segments, and against a
-// pure-JS baseline of the part that is not zfp (JSON.parse + base64 decoding), plus module sizes.
+// pure-JS baseline of the part that is not zfp (JSON.parse + base64 decoding), plus the sizes of
+// every .wasm and .js file in dist/.
 //
 // Usage: node bench/wasm-decode.mjs [--cli build/rigstream] [--quick]
 // Segments: realistic motion (smooth root paths, normalised joint quaternions from slowly varying
 // angles) of 22 humanoids + a ball, encoded by the native encoder (libzfp) in several settings.
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, rmSync, writeFileSync, statSync } from 'node:fs';
+import { mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync, statSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -136,7 +137,10 @@ try {
   }
   console.log('\n| file | raw bytes | gzip -9 bytes |');
   console.log('|---|---:|---:|');
-  for (const name of ['rigstream-simd.wasm', 'rigstream-scalar.wasm', 'rigstream-simd.mjs', 'index.js', 'runtime.js', 'sample.js', 'worker.js']) {
+  // Every module and script dist/ holds (tools/build-wasm.sh decides which): the .wasm files first.
+  const distFiles = readdirSync(join(root, 'dist')).filter((name) => /\.(wasm|m?js)$/.test(name))
+    .sort((a, b) => (b.endsWith('.wasm') - a.endsWith('.wasm')) || (a < b ? -1 : a > b ? 1 : 0));
+  for (const name of distFiles) {
     const path = join(root, 'dist', name);
     console.log(`| dist/${name} | ${statSync(path).size} | ${gzipSync(readFileSync(path), { level: 9 }).length} |`);
   }
