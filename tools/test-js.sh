@@ -27,3 +27,6 @@ if [ -f tests/browser/run.mjs ]; then
   echo "== browser tests"
   node tests/browser/run.mjs
 fi
+
+echo "== example apps"
+node tests/examples/run.mjs

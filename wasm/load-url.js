@@ -3,7 +3,7 @@
 // Rollup's URL plugins recognise statically, so they emit both files and rewrite the URLs with
 // no configuration.
 import { moduleLoader } from './load.js';
-import { wasmLoadError } from './runtime.js';
+import { wasmLoadError, looksLikeWasm } from './runtime.js';
 
 /** The URL of a variant's .wasm next to this file. */
 export function defaultSource(variant) {
@@ -22,8 +22,9 @@ export async function fetchWasm(url) {
   }
   const contentType = response.headers.get('content-type') || '';
   const bytes = new Uint8Array(await response.arrayBuffer());
-  if (!response.ok) throw wasmLoadError(url.href, { status: response.status, contentType, bytes });
-  return bytes;  // compileBytes checks that it is a module
+  // A dev server's SPA fallback answers 200 with its page: say what came back either way.
+  if (!response.ok || !looksLikeWasm(bytes)) throw wasmLoadError(url.href, { status: response.status, contentType, bytes });
+  return bytes;
 }
 
 export const loadModule = moduleLoader({ defaultSource, readUrl: fetchWasm });

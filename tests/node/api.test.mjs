@@ -230,3 +230,31 @@ test('an allocation the module cannot make: OUT_OF_MEMORY, then the trapped deco
   assert.equal(firstBitDifference(segment.rigs[0].loc, small.decoded), -1);
   fresh.destroy();
 });
+
+test('a .wasm that cannot be loaded is a RigWasmLoadError naming the URL, what came back and the fix', async () => {
+  const { createServer } = await import('node:http');
+  // A dev server's SPA fallback: every unknown path gets the page.
+  const server = createServer((req, res) => {
+    res.writeHead(req.url.startsWith('/missing') ? 404 : 200, { 'content-type': 'text/html' });
+    res.end('<!doctype html><html><body>app</body></html>');
+  });
+  await new Promise((resolve) => server.listen(0, '127.0.0.1', resolve));
+  const base = `http://127.0.0.1:${server.address().port}`;
+  try {
+    for (const [path, status] of [['/assets/rigstream-simd.wasm', 200], ['/missing.wasm', 404]]) {
+      await assert.rejects(createDecoder({ wasmUrl: base + path }), (e) => {
+        assert.equal(e.name, 'RigWasmLoadError');
+        assert.equal(e.code, 'WASM_LOAD');
+        assert.equal(e.url, base + path);
+        for (const part of [base + path, `HTTP ${status}`, 'content-type text/html', '3c 21 64 6f', '<!doctype', 'rigstream/inline', 'wasmUrl']) {
+          assert.ok(e.message.includes(part), `message has ${JSON.stringify(part)}: ${e.message}`);
+        }
+        return true;
+      });
+    }
+    await assert.rejects(createDecoder({ wasmBinary: new Uint8Array([1, 2, 3, 4, 5]) }),
+      (e) => e.code === 'WASM_LOAD' && e.message.includes('options.wasmBinary') && e.message.includes('01 02 03 04 05'));
+  } finally {
+    server.close();
+  }
+});
