@@ -1,6 +1,10 @@
 // fuzz/fuzz_base64.cpp — base64::decode on arbitrary bytes.
 // Invariants: a success produces exactly decoded_size() bytes and (the decoder accepts only
-// canonical text) encodes back to the identical text; a failure is base64_invalid with a message.
+// canonical text) encodes back to the identical text, so it never holds a NUL; a failure is
+// base64_invalid with a message. The field payload rule (size_without_trailing_nuls, the
+// reference producer's "\u0000" terminators) drops only NULs at the very end, and a payload that
+// still holds a NUL never decodes.
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -9,8 +13,26 @@
 
 using namespace rigstream;
 
+namespace {
+
+// What a segment decodes of a field payload: `text` without the NULs that end it.
+void check_payload_rule(const char* text, size_t size) {
+  const size_t kept = base64::size_without_trailing_nuls(text, size);
+  fuzz::require(kept <= size, "the payload is longer than its text");
+  fuzz::require(kept == 0 || text[kept - 1] != '\0', "a trailing NUL was kept");
+  for (size_t i = kept; i < size; ++i)
+    fuzz::require(text[i] == '\0', "a character that is not a NUL was dropped");
+  std::vector<uint8_t> out;
+  const Error e = base64::decode(text, kept, out);
+  if (std::memchr(text, '\0', kept) != nullptr)
+    fuzz::require(e.code == ErrorCode::base64_invalid, "a NUL inside a payload was accepted");
+}
+
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const char* text = reinterpret_cast<const char*>(data);
+  check_payload_rule(text, size);
   std::vector<uint8_t> out;
   const Error e = base64::decode(text, size, out);
   if (e.code != ErrorCode::ok) {
@@ -20,6 +42,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   fuzz::require(out.size() == base64::decoded_size(text, size), "decoded size differs");
+  fuzz::require(std::memchr(text, '\0', size) == nullptr, "base64 with a NUL was accepted");
   fuzz::require(base64::encode(out.data(), out.size()) == std::string(text, size),
                 "accepted text is not the canonical encoding of its bytes");
   return 0;

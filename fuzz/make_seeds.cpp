@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "../native_tests/support/producer_segment.h"
 #include "encoder.h"
 #include "rigstream/base64.h"
 
@@ -126,6 +127,19 @@ void segment_seeds() {
         "{\"version\":\"0.3.0\",\"x\":" + std::string(100, '{') + "}");
 }
 
+// The reference producer's output (docs/format.md, "Reference producer conventions"), made with
+// libzfp directly: 1D double streams at accuracy 1e-4, sorted keys, fps 30.0, numLen 24, a rig
+// range only where it differs; the same window with the APR build's NUL-terminated base64; and
+// a window without rigs ("rigs": null).
+void producer_seeds() {
+  const producer::Segment window = producer::match_window(3000, 6);
+  write("segment", "seg-producer.json", window.json());
+  producer::Segment terminated = window;
+  terminated.nul_terminators = 1;
+  write("segment", "seg-producer-nul.json", terminated.json());
+  write("segment", "seg-producer-rigs-null.json", producer::empty_window(3006, 6, 1).json());
+}
+
 void stream_seeds() {
   std::vector<float> values;
   for (int i = 0; i < 96; ++i) values.push_back(0.1f * float(i % 17) - 0.7f);
@@ -146,6 +160,8 @@ void stream_seeds() {
         compress_field(values.data(), values.size(), v.components, values.size() / v.components, s, 4);
     write("zfp_stream", std::string("full-") + v.name, std::string(1, '\0') + bytes_text(stream));
     write("base64", std::string("b64-") + v.name, base64::encode(stream.data(), stream.size()));
+    if (v.f64)  // the reference producer's payloads: a NUL ends them (field payload rule)
+      write("base64", "b64-producer-nul", base64::encode(stream.data(), stream.size()) + '\0');
   }
   // Header-less: selector 1, float, 40 values, each mode, then a few stream words.
   for (char mode = 0; mode < 4; ++mode)
@@ -275,6 +291,7 @@ int main(int argc, char** argv) {
   }
   g_out = argv[1];
   segment_seeds();
+  producer_seeds();
   stream_seeds();
   differential_seeds();
   mutation_seeds();

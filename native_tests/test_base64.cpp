@@ -147,3 +147,30 @@ TEST_CASE("base64 decodes empty input to zero bytes", "[base64]") {
   CHECK(out.empty());
   CHECK(base64::decoded_size("", 0) == 0);
 }
+
+TEST_CASE("size_without_trailing_nuls drops NULs at the end only", "[base64]") {
+  using std::string;
+  auto trimmed = [](const string& text) {
+    return text.substr(0, base64::size_without_trailing_nuls(text.data(), text.size()));
+  };
+  CHECK(trimmed(string("Zm8=") + '\0') == "Zm8=");
+  CHECK(trimmed(string("Zm8=") + string(5, '\0')) == "Zm8=");
+  CHECK(trimmed(string(3, '\0')).empty());
+  CHECK(trimmed("").empty());
+  CHECK(base64::size_without_trailing_nuls(nullptr, 0) == 0);
+  CHECK(trimmed(string("Zm") + '\0' + "8=") == string("Zm") + '\0' + "8=");
+  CHECK(trimmed(string("Zm") + '\0' + "8=" + '\0') == string("Zm") + '\0' + "8=");
+  CHECK(trimmed(string(1, '\0') + "Zm8=") == string(1, '\0') + "Zm8=");
+}
+
+TEST_CASE("base64 itself still rejects every NUL, trailing ones included", "[base64]") {
+  // Trailing NULs are a field payload rule (segment decoding), not base64: decode() stays strict.
+  std::vector<uint8_t> out;
+  const std::string nul_last = std::string("Zm8") + '\0';
+  rigstream::Error error = base64::decode(nul_last.data(), nul_last.size(), out);
+  CHECK(error.code == ErrorCode::base64_invalid);
+  CHECK(error.message == "base64 has a bad byte 0x00 at offset 3");
+  const std::string nul_after = std::string("Zm8=") + '\0';
+  error = base64::decode(nul_after.data(), nul_after.size(), out);
+  CHECK(error.message == "base64 length 5 is not a multiple of 4");
+}

@@ -24,6 +24,13 @@ size_t decoded_size(const char* text, size_t size) noexcept;
 Error decode(const char* text, size_t size, std::vector<uint8_t>& out);
 Error decode(const char* text, size_t size, ByteBuffer& out);
 
+// `size` without the NUL characters that end `text`. A field payload is decoded from this much
+// of its JSON string: one common base64 encoder (APR's) counts the C string's terminator in the
+// length it returns, so producers built with it end every payload with "\u0000", which the JSON
+// parser hands over as a NUL byte (docs/format.md, "Reference producer conventions"). Only NULs
+// at the very end are dropped: decode() still rejects a NUL anywhere before other characters.
+size_t size_without_trailing_nuls(const char* text, size_t size) noexcept;
+
 // Encoding, for tools and tests.
 std::string encode(const uint8_t* data, size_t size);
 

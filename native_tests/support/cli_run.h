@@ -1,16 +1,21 @@
 // native_tests/support/cli_run.h — runs the real `rigstream` binary (RIGSTREAM_CLI_PATH) in a
-// shell with its stdout and stderr captured in files, for the CLI contract tests.
+// shell with its stdout and stderr captured in files, for the CLI contract tests; or in the
+// background (CliProcess), for commands that keep running.
 #pragma once
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace rigstream_test {
@@ -87,6 +92,91 @@ inline CliResult run_cli(const CliTempDir& dir, const std::vector<std::string>& 
   result.out = cli_read_file(out_file);
   result.err = cli_read_file(err_file);
   return result;
+}
+
+// `rigstream ARGS...` running in the background (for --watch), its stdout and stderr going to
+// files in `dir`. A process still running when the object goes is killed, so a failing test
+// never leaves one behind.
+class CliProcess {
+ public:
+  CliProcess(const CliTempDir& dir, const std::vector<std::string>& args)
+      : out_file_(dir.file("bg.stdout")), err_file_(dir.file("bg.stderr")) {
+    argv_text_.push_back(RIGSTREAM_CLI_PATH);
+    argv_text_.insert(argv_text_.end(), args.begin(), args.end());
+    for (const std::string& a : argv_text_) argv_.push_back(const_cast<char*>(a.c_str()));
+    argv_.push_back(nullptr);
+    pid_ = fork();  // the child only makes system calls until exec: no allocation after fork
+    if (pid_ < 0) throw std::runtime_error("fork failed");
+    if (pid_ == 0) exec_child();
+  }
+  ~CliProcess() {
+    if (running()) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  CliProcess(const CliProcess&) = delete;
+  CliProcess& operator=(const CliProcess&) = delete;
+
+  void signal(int sig) const {
+    if (pid_ > 0 && status_ == kRunning) kill(pid_, sig);
+  }
+
+  // Waits up to `timeout` for the process to end; its exit status, or -1 (still running, or
+  // ended by a signal).
+  int wait(std::chrono::milliseconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (status_ == kRunning) {
+      int raw = 0;
+      const pid_t done = waitpid(pid_, &raw, WNOHANG);
+      if (done == pid_) {
+        status_ = WIFEXITED(raw) ? WEXITSTATUS(raw) : kKilled;
+        break;
+      }
+      if (std::chrono::steady_clock::now() >= deadline) return -1;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return status_ == kKilled ? -1 : status_;
+  }
+
+  bool running() {
+    wait(std::chrono::milliseconds(0));
+    return status_ == kRunning;
+  }
+  std::string out() const { return cli_read_file(out_file_); }
+  std::string err() const { return cli_read_file(err_file_); }
+
+ private:
+  static constexpr int kRunning = -2, kKilled = -3;
+
+  [[noreturn]] void exec_child() const {
+    const int out = open(out_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err = open(err_file_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int in = open("/dev/null", O_RDONLY);
+    if (out < 0 || err < 0 || in < 0) _exit(127);
+    dup2(in, 0);
+    dup2(out, 1);
+    dup2(err, 2);
+    execv(argv_[0], argv_.data());
+    _exit(127);
+  }
+
+  std::string out_file_, err_file_;
+  std::vector<std::string> argv_text_;
+  std::vector<char*> argv_;
+  pid_t pid_ = -1;
+  int status_ = kRunning;
+};
+
+// Polls `condition` every 10 ms until it holds or `timeout` passes; returns its last value.
+template <class Condition>
+bool eventually(Condition condition, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    if (condition()) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
 }
 
 }  // namespace rigstream_test

@@ -109,6 +109,11 @@ size_t decoded_size(const char* text, size_t size) noexcept {
   return size / 4 * 3 - padding_count(text, size);
 }
 
+size_t size_without_trailing_nuls(const char* text, size_t size) noexcept {
+  while (size > 0 && text[size - 1] == '\0') --size;
+  return size;
+}
+
 namespace {
 
 // Both decode() overloads: sizes `out`, then writes every byte of it (or clears it on error).

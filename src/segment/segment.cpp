@@ -206,13 +206,16 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
       base + "." + (text.present ? std::string(text.key) : std::string(field_name(field)));
   const Expected expected = expected_values(field, rig);
   if (Error e = check_limits(expected, path, limits, plan.total_values); failed(e)) return e;
-  const bool empty = !text.present || text.text.empty();
+  // The base64 text ends before any NUL terminators (base64.h): "\u0000" alone is "".
+  const size_t payload_size =
+      text.present ? base64::size_without_trailing_nuls(text.text.data(), text.text.size()) : 0;
+  const bool empty = payload_size == 0;
   if (empty && expected.count == 0) return {};  // absent (an empty string counts as absent)
   if (!text.present) return make_error(ErrorCode::missing_key, path, required_because(field));
 
   PlannedField planned;
   planned.path = path;
-  if (Error e = base64::decode(text.text.data(), text.text.size(), planned.bytes); failed(e))
+  if (Error e = base64::decode(text.text.data(), payload_size, planned.bytes); failed(e))
     return with_path(e, path);
   const detail::ZfpSpec& spec = raw.zfp.present ? raw.zfp : seg_raw.zfp;
   if (Error e = read_field_header(planned, spec, expected, limits, planned.header); failed(e))

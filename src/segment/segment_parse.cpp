@@ -221,6 +221,15 @@ Error parse_rig(od::value& value, const Path& path, uint32_t depth, const Decode
 
 Error parse_rigs(od::value& value, const Path& path, const DecodeOptions& options,
                  std::vector<RawRig>& rigs) {
+  od::json_type type;
+  if (auto code = value.type().get(type)) return json::syntax_error(path, code);
+  // The reference producer writes null for a window in which no rig had frames: no rigs.
+  if (type == od::json_type::null)
+    return json::validate_value(value, path, 2, options.limits.max_json_depth);
+  if (type != od::json_type::array)
+    return make_error(ErrorCode::wrong_type, path.str(),
+                      std::string("must be an array of rigs (or null for none), found ") +
+                          json::type_name(type));
   od::array array;
   if (Error e = json::get_array(value, path, array); failed(e)) return e;
   for (auto result : array) {

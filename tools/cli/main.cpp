@@ -1,5 +1,6 @@
 // rigstream — the native command-line tool: dispatches to one subcommand per file.
-// Exit status: 0 success, 1 bad input (one "rigstream: error: ..." line on stderr), 2 usage.
+// Exit status: 0 success, 1 bad input (one "rigstream: error: ..." line on stderr), 2 usage;
+// `manifest` also exits 3 when it wrote the manifest without some files (docs/cli.md).
 #include <zfp.h>
 
 #include <cstdio>
@@ -22,6 +23,7 @@ const char kUsage[] =
     "  decode FILE...     decode without printing and report throughput\n"
     "  bvh                BVH motion clip -> segment stream\n"
     "  simulate           synthetic match -> segment stream\n"
+    "  manifest DIR       manifest.json for a folder of segment files (--watch: live)\n"
     "  rigstream COMMAND --help   options of one command\n"
     "  rigstream --version\n";
 
@@ -34,6 +36,7 @@ const Command kCommands[] = {
     {"dump", rigstream::cli::run_dump},     {"info", rigstream::cli::run_info},
     {"encode", rigstream::cli::run_encode}, {"decode", rigstream::cli::run_decode},
     {"bvh", rigstream::cli::run_bvh},       {"simulate", rigstream::cli::run_simulate},
+    {"manifest", rigstream::cli::run_manifest},
 };
 
 }  // namespace

@@ -1,10 +1,7 @@
 // tools/lib/simulate.h — segment streams (manifest + segment files) and the synthetic match
 // generator behind `rigstream simulate` (native tools only).
 //
-// Manifest (docs/manifest.md): {"version":1,"type":"recorded"|"live","fps":30,
-//   "segments":[{"uri":"seg-00000.json","startFrame":0,"endFrame":29}],"endList":true}
-// uris are relative to the manifest. A live manifest is rewritten atomically (temp + rename)
-// after each segment, with endList false until the stream ends.
+// The manifest itself (docs/manifest.md) is written by tools/lib/manifest.h.
 #pragma once
 
 #include <cstdint>
@@ -12,32 +9,16 @@
 #include <vector>
 
 #include "encoder.h"
+#include "manifest.h"
 
 namespace rigstream {
 namespace tools {
-
-struct ManifestEntry {
-  std::string uri;
-  int64_t startFrame = 0, endFrame = 0;
-};
-
-struct Manifest {
-  std::string type = "recorded";  // "recorded" or "live"
-  double fps = 30;
-  std::vector<ManifestEntry> segments;
-  bool endList = true;
-};
-
-std::string manifest_json(const Manifest& manifest);
 
 // "seg-00000.json" for index 0 (at least 5 digits).
 std::string segment_uri(uint64_t index);
 
 // Creates `dir` and its missing parents. Returns false with a message on failure.
 bool make_directories(const std::string& dir, std::string& error);
-
-// Writes `content` to `path` through `path.tmp` and rename(), so readers never see half a file.
-bool write_file_atomic(const std::string& path, const std::string& content, std::string& error);
 
 namespace sim {
 
