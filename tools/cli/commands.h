@@ -13,6 +13,7 @@ int run_decode(int argc, char** argv);    // cmd_decode.cpp (throughput)
 int run_bvh(int argc, char** argv);       // cmd_bvh.cpp (BVH clip -> segment stream)
 int run_simulate(int argc, char** argv);  // cmd_simulate.cpp (synthetic match)
 int run_manifest(int argc, char** argv);  // cmd_manifest.cpp (folder of segments -> manifest)
+int run_metrics(int argc, char** argv);   // cmd_metrics.cpp (motion metrics)
 
 }  // namespace cli
 }  // namespace rigstream

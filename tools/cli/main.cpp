@@ -24,6 +24,7 @@ const char kUsage[] =
     "  bvh                BVH motion clip -> segment stream\n"
     "  simulate           synthetic match -> segment stream\n"
     "  manifest DIR       manifest.json for a folder of segment files (--watch: live)\n"
+    "  metrics PATH...    motion metrics (distance, speeds, sprints, teams) as JSON\n"
     "  rigstream COMMAND --help   options of one command\n"
     "  rigstream --version\n";
 
@@ -37,6 +38,7 @@ const Command kCommands[] = {
     {"encode", rigstream::cli::run_encode}, {"decode", rigstream::cli::run_decode},
     {"bvh", rigstream::cli::run_bvh},       {"simulate", rigstream::cli::run_simulate},
     {"manifest", rigstream::cli::run_manifest},
+    {"metrics", rigstream::cli::run_metrics},
 };
 
 }  // namespace
