@@ -230,3 +230,111 @@ export async function stateAt(page, frame) {
     return v.state();
   }, frame);
 }
+
+// --- producers that write a folder (docs/manifest.md, "Producers that write a folder")
+
+const BASE64_FIELDS = new Set(['loc', 'boneRot', 'rot', 'boneOff', 'boneLen']);
+
+/**
+ * A segment (parsed rig JSON) serialised as the reference producer writes it: keys sorted at
+ * every level, `", "` and `": "` separators, integral `fps` as `30.0`, and with `nul` every
+ * base64 payload ending in "\u0000".
+ */
+export function producerJson(value, { nul = false } = {}) {
+  const write = (v, key) => {
+    if (v === null || typeof v === 'boolean') return JSON.stringify(v);
+    if (Array.isArray(v)) return `[${v.map((x) => write(x, null)).join(', ')}]`;
+    if (typeof v === 'object') return `{${Object.keys(v).sort().map((k) => `${JSON.stringify(k)}: ${write(v[k], k)}`).join(', ')}}`;
+    if (typeof v === 'number') return key === 'fps' && Number.isInteger(v) ? `${v}.0` : JSON.stringify(v);
+    return JSON.stringify(nul && BASE64_FIELDS.has(key) ? `${v}\0` : v);
+  };
+  return write(value, null);
+}
+
+/** Does `cli` have the `manifest` command (`rigstream manifest --help` exits 0)? */
+export function cliHasManifest(command = cli) {
+  return fs.existsSync(command) && spawnSync(command, ['manifest', '--help'], { encoding: 'utf8', timeout: 10000 }).status === 0;
+}
+
+/** Throws, naming what to build, unless the CLI has `manifest`. */
+export function requireManifestCli() {
+  if (!cliHasManifest()) throw new Error(`${cli} has no \`rigstream manifest\` command: rebuild it (tools/native-build.sh build) or set RIGSTREAM_CLI`);
+}
+
+/** Do the native CLI (`dump`) and the WASM package (dist/, what the viewer runs) both decode `text`? */
+export async function decodersAccept(text, dir) {
+  const file = path.join(dir, `probe-${process.pid}-${Math.random().toString(36).slice(2)}.json`);
+  fs.writeFileSync(file, text);
+  const native = spawnSync(cli, ['dump', file], { encoding: 'utf8', maxBuffer: 1 << 28 }).status === 0;
+  fs.rmSync(file, { force: true });
+  const { createDecoder } = await import(path.join(root, 'dist', 'node.js'));
+  const decoder = await createDecoder();
+  let wasm = true;
+  try { decoder.decode(new TextEncoder().encode(text)).free(); } catch { wasm = false; }
+  return native && wasm;
+}
+
+/**
+ * One segment in the dump format holding the frames of several (dumped, consecutive) segments:
+ * every rig's arrays concatenated in frame order. A rig must be present, with the same lengths,
+ * in a contiguous run of the segments (one rig entry has one frame range).
+ */
+export function concatDumps(dumps) {
+  const rigs = new Map();
+  for (const d of dumps) {
+    for (const r of d.rigs ?? []) {
+      const prev = rigs.get(r.id);
+      if (!prev) { rigs.set(r.id, { ...r, loc: [...r.loc], boneRot: [...r.boneRot], boneOff: [...r.boneOff] }); continue; }
+      if (r.startFrame !== prev.endFrame + 1) throw new Error(`concatDumps: rig ${r.id} has a gap before frame ${r.startFrame}`);
+      if (JSON.stringify(r.boneLen) !== JSON.stringify(prev.boneLen)) throw new Error(`concatDumps: rig ${r.id} changes its boneLen at frame ${r.startFrame}`);
+      prev.endFrame = r.endFrame;
+      prev.loc.push(...r.loc);
+      prev.boneRot.push(...r.boneRot);
+      prev.boneOff.push(...r.boneOff);
+    }
+  }
+  return { version: dumps[0].version, startFrame: dumps[0].startFrame, endFrame: dumps[dumps.length - 1].endFrame, fps: dumps[0].fps, rigs: [...rigs.values()] };
+}
+
+/**
+ * Runs the real `npm start` server (web/server/main.mjs) on a free loopback port, without the
+ * live simulator, with `args` added. Resolves {base, stdout, stderr (lines so far, each with
+ * the time it arrived), stop()} once it listens; stop() sends SIGTERM and waits for the exit.
+ */
+export async function startServerProcess(args, { timeoutMs = 30000 } = {}) {
+  const { spawn } = await import('node:child_process');
+  const child = spawn(process.execPath, [path.join(root, 'web', 'server', 'main.mjs'), '--port', '0', '--no-live', '--cli', cli, ...args],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+  const killAtExit = () => child.kill('SIGKILL');
+  process.on('exit', killAtExit);
+  const stdout = [], stderr = [];
+  const exited = new Promise((resolve) => child.on('close', (code, signal) => { process.off('exit', killAtExit); resolve({ code, signal }); }));
+  const collect = (stream, into) => {
+    let rest = '';
+    stream.setEncoding('utf8');
+    stream.on('data', (chunk) => {
+      const lines = (rest + chunk).split('\n');
+      rest = lines.pop();
+      for (const line of lines) into.push({ line, at: Date.now() });
+    });
+  };
+  collect(child.stdout, stdout);
+  collect(child.stderr, stderr);
+  const stop = async () => {
+    if (child.exitCode === null && child.signalCode === null) child.kill('SIGTERM');
+    const killer = setTimeout(() => child.kill('SIGKILL'), 8000);
+    const result = await exited;
+    clearTimeout(killer);
+    return result;
+  };
+  const deadline = Date.now() + timeoutMs;
+  for (;;) {
+    const hit = stdout.map((l) => /(http:\/\/127\.0\.0\.1:\d+)\//.exec(l.line)).find(Boolean);
+    if (hit) return { base: hit[1], child, stdout, stderr, stop, exited };
+    if (child.exitCode !== null || Date.now() > deadline) {
+      await stop();
+      throw new Error(`server did not start (${child.exitCode ?? 'timeout'}): ${stderr.map((l) => l.line).join('\n')}`);
+    }
+    await new Promise((resolve) => setTimeout(resolve, 50));
+  }
+}

@@ -1,19 +1,32 @@
 #!/usr/bin/env node
-// `npm start` server: node web/server/main.mjs [--port N] [--host H] [--data DIR] [--no-live]
-//   [--cli PATH]. Serves the viewer and examples/data/, and (unless --no-live) runs the match
-// simulator `rigstream simulate --live --seconds 0 --out <data>/live` so /live follows a live
-// game; the simulator is stopped when the server exits.
-import { spawn } from 'node:child_process';
+// `npm start` server: node web/server/main.mjs [options] (usage() lists them). Serves the viewer
+// and examples/data/, and (unless --no-live) runs the match simulator
+// `rigstream simulate --live --seconds 0 --out <data>/live` so /live follows a live game. With
+// --dir PATH it also serves a producer's folder of segment files at /dir/, listed by
+// `rigstream manifest PATH --watch` (restarted if it dies). Children stop when the server exits.
 import fs from 'node:fs';
 import path from 'node:path';
+import { spawnSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 import { createRigServer } from './server.mjs';
+import { superviseChild } from './child.mjs';
+import { LiveFolder } from './folder.mjs';
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
+const USAGE = `usage: node web/server/main.mjs [--port N] [--host H] [--data DIR] [--cli PATH] [--no-live] [--log]
+         [--dir PATH [--dir-end-after S] [--dir-latency S] [--dir-poll-ms N]]
+  --dir PATH          serve a producer's folder of segment files (seg_<startFrame>.json, no manifest)
+                      at /dir/ as a live stream, listed by \`rigstream manifest PATH --watch\`
+  --dir-end-after S   end that stream (endList true) after S seconds without a new file
+                      (default 30; 0: only when the server stops or PATH/manifest.json
+                      is ended by \`rigstream manifest PATH --end\`)
+  --dir-latency S     target latency written into its manifest (the player's default otherwise)
+  --dir-poll-ms N     how often the watcher looks at the folder (its default otherwise)`;
 
 function parseArgs(argv) {
   const opts = { port: Number(process.env.PORT || 8080), host: '127.0.0.1', data: path.join(root, 'examples', 'data'),
-    live: true, cli: process.env.RIGSTREAM_CLI || path.join(root, 'build', 'rigstream'), log: false };
+    live: true, cli: process.env.RIGSTREAM_CLI || path.join(root, 'build', 'rigstream'), log: false,
+    dir: null, dirEndAfter: 30, dirLatency: null, dirPollMs: null };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const value = () => { if (i + 1 >= argv.length) usage(`${a} needs a value`); return argv[++i]; };
@@ -23,60 +36,94 @@ function parseArgs(argv) {
     else if (a === '--cli') opts.cli = path.resolve(value());
     else if (a === '--no-live') opts.live = false;
     else if (a === '--log') opts.log = true;
+    else if (a === '--dir') opts.dir = path.resolve(value());
+    else if (a === '--dir-end-after') opts.dirEndAfter = number(a, value(), 0, 86400);
+    else if (a === '--dir-latency') opts.dirLatency = number(a, value(), 0.1, 600);
+    else if (a === '--dir-poll-ms') opts.dirPollMs = number(a, value(), 10, 60000);
+    else if (a === '--help' || a === '-h') { process.stdout.write(`${USAGE}\n`); process.exit(0); }
     else usage(`unknown option ${a}`);
   }
   if (!Number.isInteger(opts.port) || opts.port < 0 || opts.port > 65535) usage('--port must be 0..65535');
   return opts;
 }
 
+function number(option, text, min, max) {
+  const v = Number(text);
+  if (!Number.isFinite(v) || v < min || v > max) usage(`${option} must be a number in [${min}, ${max}], not ${JSON.stringify(text)}`);
+  return v;
+}
+
 function usage(message) {
-  process.stderr.write(`rigstream server: ${message}\nusage: node web/server/main.mjs [--port N] [--host H] [--data DIR] [--cli PATH] [--no-live] [--log]\n`);
+  process.stderr.write(`rigstream server: ${message}\n${USAGE}\n`);
   process.exit(2);
 }
+
+const report = (line) => process.stderr.write(`rigstream server: ${line}\n`);
 
 function startSimulator(opts) {
   const liveDir = path.join(opts.data, 'live');
   if (!fs.existsSync(opts.cli)) {
-    process.stderr.write(`rigstream server: ${opts.cli} not found: no live game (build it with tools/native-build.sh build)\n`);
+    report(`${opts.cli} not found: no live game (build it with tools/native-build.sh build)`);
     return null;
   }
   fs.rmSync(liveDir, { recursive: true, force: true }); // a previous run's stream would look live
   fs.mkdirSync(liveDir, { recursive: true });
-  // --seconds 0: play until stopped; --window: the manifest lists only the newest 2 minutes.
-  const child = spawn(opts.cli, ['simulate', '--live', '--seconds', '0', '--window', '120', '--out', liveDir],
-    { stdio: ['ignore', 'ignore', 'inherit'] });
-  child.on('exit', (code, signal) => {
-    if (!stopping) process.stderr.write(`rigstream server: live simulator exited (${signal || code})\n`);
-  });
-  child.on('error', (err) => process.stderr.write(`rigstream server: cannot start the simulator: ${err.message}\n`));
-  return child;
+  // --seconds 0: play until stopped; --window: the manifest lists only the newest 2 minutes. Not
+  // restarted when it dies: a new run would rewrite segments under names cached as immutable.
+  return superviseChild({ name: 'live simulator', command: opts.cli, report,
+    args: ['simulate', '--live', '--seconds', '0', '--window', '120', '--out', liveDir] });
 }
 
-let stopping = false;
+// --dir needs a folder and a CLI with `manifest`: both are checked before anything starts.
+function startFolder(opts) {
+  let stat = null;
+  try { stat = fs.statSync(opts.dir); } catch { /* reported below */ }
+  if (!stat || !stat.isDirectory()) usage(`--dir ${opts.dir}: not a folder`);
+  const help = fs.existsSync(opts.cli) ? spawnSync(opts.cli, ['manifest', '--help'], { encoding: 'utf8', timeout: 10000 }) : null;
+  if (!help || help.status !== 0) {
+    report(`--dir needs \`rigstream manifest\`, which ${opts.cli} ${help ? 'does not have' : 'is not there to run'} (rebuild: tools/native-build.sh build, or pass --cli)`);
+    process.exit(2);
+  }
+  const folder = new LiveFolder({ cli: opts.cli, dir: fs.realpathSync(opts.dir), urlPath: '/dir/', report,
+    endAfterSeconds: opts.dirEndAfter, pollMs: opts.dirPollMs, targetLatency: opts.dirLatency });
+  folder.start();
+  return folder;
+}
+
 const opts = parseArgs(process.argv.slice(2));
-const server = createRigServer({ root, dataDir: opts.data, log: opts.log ? (line) => process.stderr.write(`${line}\n`) : null });
+const liveFolder = opts.dir ? startFolder(opts) : null;
+const server = createRigServer({ root, dataDir: opts.data, cli: fs.existsSync(opts.cli) ? opts.cli : null,
+  folder: liveFolder ? { dir: liveFolder.dir, ready: (ms) => liveFolder.ready(ms) } : null,
+  log: opts.log ? (line) => process.stderr.write(`${new Date().toISOString()} ${line}\n`) : null });
 const simulator = opts.live ? startSimulator(opts) : null;
 
-function stop() {
+let stopping = false;
+// Children first (the watcher writes its final manifest), then the server; at most 5 s.
+async function stop() {
   if (stopping) return;
   stopping = true;
-  if (simulator && simulator.exitCode === null) simulator.kill('SIGTERM');
+  setTimeout(() => process.exit(0), 5000).unref();
+  await Promise.all([liveFolder?.stop(), simulator?.stop()]);
   server.close(() => process.exit(0));
-  setTimeout(() => process.exit(0), 2000).unref();
 }
 process.on('SIGINT', stop);
 process.on('SIGTERM', stop);
-process.on('exit', () => { if (simulator && simulator.exitCode === null) simulator.kill('SIGTERM'); });
+process.on('exit', () => { liveFolder?.kill(); simulator?.kill(); });
 
 server.on('error', (err) => {
-  process.stderr.write(`rigstream server: ${err.message}\n`);
-  if (simulator) simulator.kill('SIGTERM');
+  report(err.message);
   process.exit(1);
 });
 server.listen(opts.port, opts.host, () => {
   const { port } = server.address();
   const base = `http://${opts.host}:${port}`;
-  process.stdout.write(`rigstream viewer (recorded example): ${base}/\n`);
+  if (liveFolder) {
+    const end = opts.dirEndAfter > 0 ? `ends after ${opts.dirEndAfter} s without a new file` : 'live until the server stops';
+    process.stdout.write(`rigstream viewer (folder ${opts.dir}, ${end}): ${base}/  (= ${base}/?src=/dir/manifest.json)\n`);
+    process.stdout.write(`rigstream viewer (recorded example): ${base}/?src=/examples/data/recorded/manifest.json\n`);
+  } else {
+    process.stdout.write(`rigstream viewer (recorded example): ${base}/\n`);
+  }
   if (simulator) process.stdout.write(`rigstream viewer (live simulated game): ${base}/live  (= ${base}/?src=/examples/data/live/manifest.json)\n`);
   if (fs.existsSync(path.join(opts.data, 'clips'))) process.stdout.write(`motion-capture clips: ${base}/?src=/examples/data/clips/<name>/manifest.json\n`);
   process.stdout.write('press Ctrl+C to stop\n');

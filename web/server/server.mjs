@@ -3,12 +3,18 @@
 // (application/wasm), ETags, cache headers (long for segments, no-cache for manifests, immutable
 // for live segments), CORS for data and the package, a strict CSP on the viewer page, bare module
 // specifiers ("three", "rigstream") rewritten to URLs so no inline import map is needed, and a
-// Server-Sent Events channel that announces changes of live manifests.
+// Server-Sent Events channel that announces changes of live manifests. Folder URLs (ending in /)
+// answer the folder's manifest, or one made by `rigstream manifest` when it has none; a producer's
+// folder given with --dir is served at /dir/ with the manifest its watcher writes (folder.mjs).
 import http from 'node:http';
 import fs from 'node:fs';
 import fsp from 'node:fs/promises';
 import path from 'node:path';
 import crypto from 'node:crypto';
+import { FolderManifests, ManifestListing } from './folder.mjs';
+import { hasDotSegment, isManifestName, realInside } from './paths.mjs';
+
+export { isManifestName };
 
 /** The CSP of the viewer page: modules from this origin only, WASM compilation allowed, no eval. */
 export const VIEWER_CSP = "script-src 'self' 'wasm-unsafe-eval'";
@@ -23,11 +29,19 @@ const MIME = {
 };
 const MAX_SSE_CLIENTS = 200;
 const MAX_REWRITE_BYTES = 8 * 1024 * 1024;
+const FOLDER_READY_WAIT_MS = 15000;  // a request waits this long for the watcher's first manifest
+const TEXT = 'text/plain; charset=utf-8';
 
 /**
  * @param options {root: repository root (required), dataDir: folder served at /examples/data/
  *   (default root/examples/data), csp: CSP header of HTML pages (default VIEWER_CSP),
- *   log: function(line) or null}
+ *   log: function(line) or null,
+ *   cli: the rigstream CLI; with it, a folder URL without manifest.json answers a manifest made
+ *     by `rigstream manifest` (without it: 404), folderTimeoutMs (default 20000) and
+ *     maxFolderSegments (default MAX_MANIFEST_SEGMENTS) bound that,
+ *   folder: {dir, urlPath = '/dir/', label, ready(timeoutMs): Promise<boolean>} a producer's
+ *     folder whose DIR/manifest.json a watcher writes (LiveFolder): served at urlPath, only the
+ *     files its manifest lists, once ready() (the watcher's first manifest) resolves true}
  * @returns an http.Server (not listening yet) with `.close()` also ending SSE streams.
  */
 export function createRigServer(options) {
@@ -38,10 +52,18 @@ export function createRigServer(options) {
     { prefix: '/node_modules/three/', dir: path.join(root, 'node_modules', 'three'), kind: 'app' },
     { prefix: '/examples/data/', dir: path.resolve(options.dataDir ?? path.join(root, 'examples', 'data')), kind: 'data' },
   ];
+  const folder = options.folder ? { urlPath: '/dir/', ready: async () => true, ...options.folder } : null;
+  if (folder) {
+    if (!/^\/[a-z0-9_-]+\/$/.test(folder.urlPath) || mounts.some((m) => m.prefix.startsWith(folder.urlPath))) throw new TypeError(`folder.urlPath ${folder.urlPath}: must be a free /name/`);
+    mounts.push({ prefix: folder.urlPath, dir: path.resolve(folder.dir), kind: 'folder' });
+    folder.listing = new ManifestListing(path.join(path.resolve(folder.dir), 'manifest.json'), `${folder.urlPath}manifest.json`);
+  }
   const csp = options.csp ?? VIEWER_CSP;
   const log = options.log ?? null;
   const specifiers = bareSpecifierMap(root);
   const sse = new SseHub(mounts);
+  const folderManifests = options.cli ? new FolderManifests({ cli: options.cli, timeoutMs: options.folderTimeoutMs,
+    maxSegments: options.maxFolderSegments, log }) : null;
 
   const server = http.createServer((req, res) => {
     handle(req, res).catch((err) => {
@@ -60,20 +82,49 @@ export function createRigServer(options) {
     try { url = new URL(req.url, 'http://localhost'); } catch { return send(res, 400, 'text/plain; charset=utf-8', 'bad request\n'); }
     let pathname;
     try { pathname = decodeURIComponent(url.pathname); } catch { return send(res, 400, 'text/plain; charset=utf-8', 'bad request\n'); }
-    if (pathname.includes('\0') || pathname.includes('\\')) return send(res, 400, 'text/plain; charset=utf-8', 'bad request\n');
+    if (pathname.includes('\0') || pathname.includes('\\')) return send(res, 400, TEXT, 'bad request\n');
     if (log) log(`${req.method} ${req.url}`);
+    if (pathname === '/' && folder && !url.searchParams.has('src')) return redirect(res, `/?${withSrc(url.searchParams, `${folder.urlPath}manifest.json`)}`);
     if (pathname === '/' || pathname === '/index.html') return serveFile(req, res, path.join(root, 'web', 'viewer', 'index.html'), mounts[0], '/');
-    if (pathname === '/live') {
-      res.writeHead(302, { Location: '/?src=/examples/data/live/manifest.json' });
-      return res.end();
-    }
+    if (pathname === '/live') return redirect(res, '/?src=/examples/data/live/manifest.json');
     if (pathname === '/events') return sse.open(req, res, url.searchParams.get('path'));
-    if (pathname === '/sources.json') return sendJson(res, await listSources(mounts[3].dir));
+    if (pathname === '/sources.json') return sendJson(res, await listSources(mounts[3].dir, folder));
     const normal = path.posix.normalize(pathname);
     const mount = mounts.find((m) => normal.startsWith(m.prefix));
-    if (!mount || normal.split('/').some((part) => part.startsWith('.'))) return notFound(res);
+    if (!mount || hasDotSegment(normal)) return notFound(res);
+    if (mount.kind === 'folder') return serveProducerFolder(req, res, mount, normal);
+    if (normal.endsWith('/') && mount.kind === 'data') return serveFolderUrl(req, res, mount, normal);
     const file = path.join(mount.dir, ...normal.slice(mount.prefix.length).split('/'));
     return serveFile(req, res, file, mount, normal);
+  }
+
+  // A folder URL under the data root: its manifest.json, else a manifest made from its files.
+  async function serveFolderUrl(req, res, mount, normal) {
+    const dir = await realInside(path.join(mount.dir, ...normal.slice(mount.prefix.length).split('/')), mount.dir);
+    if (!dir || !(await fsp.stat(dir)).isDirectory()) return notFound(res);
+    const manifestFile = path.join(dir, 'manifest.json');
+    if (await realInside(manifestFile, mount.dir)) return serveFile(req, res, manifestFile, mount, `${normal}manifest.json`);
+    if (!folderManifests) return notFound(res);
+    const result = await folderManifests.get(dir, await fsp.realpath(mount.dir));
+    if (result.status !== 200) {
+      if (log) log(`folder ${normal}: ${result.status} ${result.message}`);
+      return send(res, result.status, TEXT, `${normal}: ${result.message}\n`);
+    }
+    return sendBody(req, res, result.body, { 'Content-Type': MIME['.json'], 'Cache-Control': 'no-cache', 'Access-Control-Allow-Origin': '*' });
+  }
+
+  // The --dir folder: nothing before the watcher's manifest is there, then only what it lists
+  // (complete files), so a file still being written is never served.
+  async function serveProducerFolder(req, res, mount, normal) {
+    if (!(await folder.ready(FOLDER_READY_WAIT_MS))) {
+      res.setHeader('Retry-After', '1');
+      return send(res, 503, TEXT, `${folder.urlPath}: the folder's manifest is not written yet (rigstream manifest --watch: see the server's messages)\n`);
+    }
+    const manifestFile = path.join(mount.dir, 'manifest.json');
+    if (normal === mount.prefix || normal === `${mount.prefix}manifest.json`) return serveFile(req, res, manifestFile, mount, `${mount.prefix}manifest.json`);
+    const listing = await folder.listing.current();
+    if (!listing || !listing.paths.has(normal)) return notFound(res);
+    return serveFile(req, res, path.join(mount.dir, ...normal.slice(mount.prefix.length).split('/')), mount, normal);
   }
 
   async function serveFile(req, res, file, mount, urlPath) {
@@ -86,7 +137,7 @@ export function createRigServer(options) {
     const headers = { 'Content-Type': type, 'X-Content-Type-Options': 'nosniff' };
     if (ext === '.html') headers['Content-Security-Policy'] = csp;
     if (mount.kind !== 'app') headers['Access-Control-Allow-Origin'] = '*';
-    const manifest = mount.kind === 'data' && isManifestName(real);
+    const manifest = (mount.kind === 'data' || mount.kind === 'folder') && isManifestName(real);
     headers['Cache-Control'] = cacheControl(mount, urlPath, manifest);
 
     let body = null;
@@ -94,17 +145,17 @@ export function createRigServer(options) {
     else if ((ext === '.js' || ext === '.mjs') && mount.kind !== 'data' && stat.size <= MAX_REWRITE_BYTES) {
       body = Buffer.from(rewriteBareImports(await fsp.readFile(real, 'utf8'), specifiers));
     }
-    const etag = body ? `"${crypto.createHash('sha1').update(body).digest('base64url')}"` : `"${stat.size.toString(36)}-${Math.floor(stat.mtimeMs).toString(36)}"`;
-    headers.ETag = etag;
     headers['Last-Modified'] = stat.mtime.toUTCString();
+    if (body) return sendBody(req, res, body, headers);
+    const etag = `"${stat.size.toString(36)}-${Math.floor(stat.mtimeMs).toString(36)}"`;
+    headers.ETag = etag;
     if (req.headers['if-none-match'] === etag) {
       res.writeHead(304, headers);
       return res.end();
     }
-    headers['Content-Length'] = body ? body.length : stat.size;
+    headers['Content-Length'] = stat.size;
     res.writeHead(200, headers);
     if (req.method === 'HEAD') return res.end();
-    if (body) return res.end(body);
     fs.createReadStream(real).on('error', () => res.destroy()).pipe(res);
   }
 
@@ -113,13 +164,33 @@ export function createRigServer(options) {
   return server;
 }
 
-/** Is this file a manifest (by name: manifest.json or *.manifest.json)? */
-export function isManifestName(file) {
-  const base = path.basename(file);
-  return base === 'manifest.json' || base.endsWith('.manifest.json');
+// A body made here (a manifest, rewritten JavaScript): ETag from its bytes, 304 when unchanged.
+function sendBody(req, res, body, headers) {
+  const etag = `"${crypto.createHash('sha1').update(body).digest('base64url')}"`;
+  const all = { 'X-Content-Type-Options': 'nosniff', ...headers, ETag: etag };
+  if (req.headers['if-none-match'] === etag) {
+    res.writeHead(304, all);
+    return res.end();
+  }
+  res.writeHead(200, { ...all, 'Content-Length': body.length });
+  res.end(req.method === 'HEAD' ? undefined : body);
+}
+
+function redirect(res, location) {
+  res.writeHead(302, { Location: location, 'Content-Length': 0 });
+  res.end();
+}
+
+// The query with `src` set (the viewer's other parameters kept).
+function withSrc(params, src) {
+  const query = new URLSearchParams(params);
+  query.set('src', src);
+  return query.toString();
 }
 
 function cacheControl(mount, urlPath, manifest) {
+  // A producer's folder: listed files are complete, but a new run may reuse their names.
+  if (mount.kind === 'folder') return 'no-cache';
   if (mount.kind === 'data') {
     if (manifest) return 'no-cache';
     // live segments are written once under a unique name; recorded ones may be regenerated
@@ -134,25 +205,17 @@ async function manifestBody(file, urlPath) {
   const text = await fsp.readFile(file);
   let json;
   try { json = JSON.parse(text); } catch { return text; }
-  if (!json || typeof json !== 'object' || json.type !== 'live' || json.push !== undefined) return text;
+  if (!json || typeof json !== 'object' || json.type !== 'live' || json.endList === true || json.push !== undefined) return text;
   json.push = `/events?path=${encodeURIComponent(urlPath)}`;
   return Buffer.from(JSON.stringify(json));
 }
 
-async function realInside(file, dir) {
-  let real, realDir;
-  try {
-    [real, realDir] = await Promise.all([fsp.realpath(file), fsp.realpath(dir)]);
-  } catch {
-    return null;
-  }
-  return real === realDir || real.startsWith(realDir + path.sep) ? real : null;
-}
-
-/** The streams under the data folder, for the viewer's source menu: the recorded match, the live
- *  game and the converted clips (clips/index.json), each {label, src} when its manifest exists. */
-async function listSources(dataDir) {
+/** The streams under the data folder, for the viewer's source menu: the --dir folder, the
+ *  recorded match, the live game and the converted clips (clips/index.json), each {label, src}
+ *  when its manifest exists. */
+async function listSources(dataDir, folder) {
   const sources = [];
+  if (folder) sources.push({ label: folder.label ?? `folder: ${path.basename(path.resolve(folder.dir))}`, src: `${folder.urlPath}manifest.json` });
   const exists = (rel) => fsp.stat(path.join(dataDir, rel)).then((st) => st.isFile(), () => false);
   if (await exists('recorded/manifest.json')) sources.push({ label: 'recorded match', src: '/examples/data/recorded/manifest.json' });
   if (await exists('live/manifest.json')) sources.push({ label: 'live game', src: '/examples/data/live/manifest.json' });
@@ -161,7 +224,7 @@ async function listSources(dataDir) {
     for (const c of Array.isArray(clips) ? clips.slice(0, 500) : []) {
       if (!c || typeof c.name !== 'string' || typeof c.manifest !== 'string') continue;
       const rel = path.posix.normalize(`clips/${c.manifest}`);
-      if (rel.startsWith('clips/') && !rel.split('/').some((p) => p.startsWith('.')) && await exists(rel)) {
+      if (rel.startsWith('clips/') && !hasDotSegment(rel) && await exists(rel)) {
         sources.push({ label: `clip: ${c.name}`, src: `/examples/data/${rel}` });
       }
     }
@@ -238,16 +301,17 @@ function resolveBare(spec, map) {
 // --- Server-Sent Events: one poller per watched manifest, an event to every client on change.
 class SseHub {
   constructor(mounts) {
-    this.data = mounts.find((m) => m.kind === 'data');
+    this.mounts = mounts.filter((m) => m.kind === 'data' || m.kind === 'folder');
     this.watchers = new Map();
     this.clients = 0;
   }
 
   async open(req, res, urlPath) {
     const normal = urlPath ? path.posix.normalize(urlPath) : '';
-    if (!normal.startsWith(this.data.prefix) || !isManifestName(normal) || normal.split('/').some((p) => p.startsWith('.'))) return notFound(res);
-    if (this.clients >= MAX_SSE_CLIENTS) return send(res, 503, 'text/plain; charset=utf-8', 'too many event streams\n');
-    const file = path.join(this.data.dir, ...normal.slice(this.data.prefix.length).split('/'));
+    const mount = this.mounts.find((m) => normal.startsWith(m.prefix));
+    if (!mount || !isManifestName(normal) || hasDotSegment(normal)) return notFound(res);
+    if (this.clients >= MAX_SSE_CLIENTS) return send(res, 503, TEXT, 'too many event streams\n');
+    const file = path.join(mount.dir, ...normal.slice(mount.prefix.length).split('/'));
     res.writeHead(200, {
       'Content-Type': 'text/event-stream; charset=utf-8', 'Cache-Control': 'no-cache',
       'Access-Control-Allow-Origin': '*', 'X-Content-Type-Options': 'nosniff', Connection: 'keep-alive',
