@@ -206,4 +206,16 @@ test('a folder written during the test plays live, never a half-written file, th
   const one = await openViewer(browser, srv.base, '/examples/data/one.json', 'autoplay=0&shadows=0', { width: 640, height: 400 });
   assertSamePoses(recorded, await posesOf(one, FRAMES), 'one concatenated segment vs ended folder');
   await one.close();
+
+  // The motion metrics agree as well: the producer's folder, its live-made manifest and the one
+  // big segment give the same figures (rigstream metrics reads folders like rigstream manifest).
+  const metricsOf = (p) => {
+    const r = spawnSync(cli, ['metrics', p], { encoding: 'utf8', maxBuffer: 1 << 26 });
+    assert.equal(r.status, 0, `rigstream metrics ${p}: ${r.stderr}`);
+    return JSON.parse(r.stdout);
+  };
+  const fromFolder = metricsOf(folder);
+  assert.ok(fromFolder.rigs.length === 5 && fromFolder.rigs.some((rig) => rig.distance > 1), 'metrics of 4 players and the ball');
+  assert.deepEqual(metricsOf(path.join(folder, 'manifest.json')), fromFolder, 'metrics: live-made manifest vs folder');
+  assert.deepEqual(metricsOf(path.join(data, 'one.json')), fromFolder, 'metrics: one concatenated segment vs folder');
 });
