@@ -141,6 +141,10 @@ TEST_CASE("JS module: banner and codes", "[codes][js]") {
   CHECK(value_of(js, "RIG_STRINGS") == "Object.freeze({ id: 0, type: 1, name: 2 })");
   CHECK(value_of(js, "RIG_NUMS") == "Object.freeze({ numRot: 0, numOff: 1, numLen: 2 })");
   CHECK(value_of(js, "ERROR_CODE_VALUES").find("ZFP_TRUNCATED: 13") != std::string::npos);
+  // Metrics options: the C enum's indices and rigstream::MetricsOptions{}'s defaults.
+  CHECK(value_of(js, "METRICS_OPTIONS").find("smoothingSeconds: 0, jogSpeed: 1,") != std::string::npos);
+  CHECK(value_of(js, "METRICS_OPTIONS").find("heatmapCell: " + std::to_string(RS_METRICS_HEATMAP_CELL)) != std::string::npos);
+  CHECK(value_of(js, "DEFAULT_METRICS_OPTIONS").find("smoothingSeconds: 0.5, jogSpeed: 2, runSpeed: 4,") != std::string::npos);
 }
 
 TEST_CASE("JS module: build facts", "[codes][js]") {
@@ -150,9 +154,9 @@ TEST_CASE("JS module: build facts", "[codes][js]") {
   const auto exports = strings_in(value_of(js, "WASM_EXPORTS"));
   const std::set<std::string> unique(exports.begin(), exports.end());
   CHECK(unique.size() == exports.size());
-  CHECK(exports.size() == 30);
+  CHECK(exports.size() == 39);
   for (const char* name : {"rs_abi_version", "rs_error_code_name", "rs_decode", "rs_rig_field",
-                           "rs_decoder_set_limit", "rs_rig_pose"})
+                           "rs_decoder_set_limit", "rs_rig_pose", "rs_metrics_add", "rs_metrics_json"})
     CHECK(unique.count(name) == 1);
 }
 

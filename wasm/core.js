@@ -1,17 +1,18 @@
-// The decoder classes of the package (Decoder, Segment, Rig, errors) over an instantiated
+// The decoder classes of the package (Decoder, Segment, Rig, MotionMetrics, errors) over an instantiated
 // WebAssembly module (C ABI of include/rigstream/rigstream.h). Platform-free: the entry points
 // (index.js for browsers and bundlers, node.js, inline.js) find the module, worker.js runs it off
 // the main thread, and all of them build their decoders here.
 //
 // View lifetime (docs/npm.md): rig.loc / boneRot / boneOff / boneLen are Float32Array views of
 // WASM memory, re-derived on every access from the current memory.buffer. A view you keep stays
-// correct until the next decode() or free() on the same decoder; after that it may be detached
+// correct until the next decode() or free() on the same decoder (or a call of one of its
+// MotionMetrics, which allocate in the same memory); after that it may be detached
 // (length 0). It never shows another segment's data: free() detaches every outstanding view
 // (memory.grow(0)) before the freed memory can be reused, and a freed segment's getters throw.
 
 import { instantiate } from './runtime.js';
 import { sampleRig } from './sample.js';
-import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, HUMANOID_JOINT_COUNT } from './constants.js';
+import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, HUMANOID_JOINT_COUNT, METRICS_OPTIONS } from './constants.js';
 
 const STRING_ID = RIG_STRINGS.id, STRING_TYPE = RIG_STRINGS.type, STRING_NAME = RIG_STRINGS.name;
 const NUM_ROT = RIG_NUMS.numRot, NUM_OFF = RIG_NUMS.numOff, NUM_LEN = RIG_NUMS.numLen;
@@ -19,6 +20,9 @@ const NUM_ROT = RIG_NUMS.numRot, NUM_OFF = RIG_NUMS.numOff, NUM_LEN = RIG_NUMS.n
 const INTERNAL = Symbol('rigstream.internal');
 const POSITION_FLOATS = HUMANOID_JOINT_COUNT * 3;
 const POSE_FLOATS = POSITION_FLOATS + HUMANOID_JOINT_COUNT * 4;  // rs_rig_pose: positions + world rotations
+// Segment -> { core, pointer, state }: what MotionMetrics.add() needs of a segment, kept out of
+// the segment's public surface.
+const SEGMENT_HANDLES = new WeakMap();
 const utf8Decoder = new TextDecoder('utf-8');
 const utf8Encoder = new TextEncoder();
 
@@ -61,6 +65,7 @@ class Core {
     this.memory = runtime.memory;
     this.variant = runtime.variant;
     this.live = new Set();
+    this.metrics = new Set();  // MotionMetrics objects, destroyed with the decoder
     this.handle = this.x.rs_decoder_create();
     this.scratch = this.x.rs_alloc(8);  // out-pointer and length slots
     if (!this.handle || !this.scratch) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot create a decoder');
@@ -190,6 +195,49 @@ class Core {
     return true;
   }
 
+  // A C metrics object with `options` applied; its handle, or throws (nothing left allocated).
+  createMetrics(options) {
+    this.checkUsable();
+    const handle = this.x.rs_metrics_create();
+    if (!handle) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot create a metrics object');
+    try {
+      for (const [name, value] of Object.entries(options)) this.setMetricsOption(handle, name, value);
+    } catch (error) {
+      this.x.rs_metrics_destroy(handle);
+      throw error;
+    }
+    return handle;
+  }
+
+  setMetricsOption(handle, name, value) {
+    if (!Object.hasOwn(METRICS_OPTIONS, name)) throw invalidArgument(`unknown metrics option ${name}`);
+    if (typeof value !== 'number') throw invalidArgument(`metrics option ${name} must be a number, got ${typeof value}`);
+    const code = this.x.rs_metrics_set_option(handle, METRICS_OPTIONS[name], value);
+    if (code !== 0) throw this.metricsError(handle, code);
+  }
+
+  metricsError(handle, code) {
+    const name = utf8Decoder.decode(this.cString(this.x.rs_error_code_name(code)));
+    const path = this.string(this.x.rs_metrics_last_error_path(handle, this.scratch + 4));
+    const message = this.string(this.x.rs_metrics_last_error_message(handle, this.scratch + 4));
+    return new RigDecodeError(name, path, message);
+  }
+
+  // The JSON text of rs_metrics_json; the heatmap rig's id is copied in (a few bytes).
+  metricsJson(handle, heatmapRig) {
+    this.checkUsable();
+    let pointer = 0, size = 0;
+    if (heatmapRig !== undefined) [pointer, size] = this.copyInString(heatmapRig);
+    let text;
+    try {
+      text = this.callModule(() => this.x.rs_metrics_json(handle, pointer, size, this.scratch + 4)) >>> 0;
+    } finally {
+      if (pointer && !this.trapped) this.x.rs_free(pointer);
+    }
+    if (text === 0) throw this.metricsError(handle, this.x.rs_metrics_last_error_code(handle));
+    return this.string(text);
+  }
+
   release(segment, pointer) {
     this.live.delete(segment);
     if (!this.trapped) this.x.rs_segment_free(pointer);
@@ -315,6 +363,7 @@ class Segment {
     const rigs = [];
     for (let i = 0; i < count; i++) rigs.push(new Rig(INTERNAL, this.#state, core, pointer, i));
     this.rigs = Object.freeze(rigs);
+    SEGMENT_HANDLES.set(this, { core, pointer, state: this.#state });
   }
 
   /** True once free() has run. */
@@ -367,6 +416,78 @@ class Segment {
 // `using segment = decoder.decode(bytes)` frees the segment at the end of the block.
 if (typeof Symbol.dispose === 'symbol') {
   Segment.prototype[Symbol.dispose] = function dispose() { this.free(); };
+}
+
+/**
+ * Motion metrics (rigstream::MotionMetrics, docs/metrics.md) in the decoder's WASM instance: add()
+ * reads a segment's arena in place (no positions cross into JavaScript), snapshot() returns the
+ * figures as the object `rigstream metrics` prints. From decoder.createMetrics().
+ */
+class MotionMetrics {
+  #core;
+  #handle;
+
+  constructor(token, core, handle) {
+    if (token !== INTERNAL) throw new TypeError('rigstream: use decoder.createMetrics()');
+    this.#core = core;
+    this.#handle = handle;
+  }
+
+  #live() {
+    if (!this.#handle) throw new SegmentFreedError('the metrics object was destroyed');
+    return this.#core;
+  }
+
+  /** True once destroy() has run (or the decoder was destroyed). */
+  get destroyed() { return !this.#handle; }
+
+  /**
+   * Feeds a segment of the same decoder, in frame order. Throws RigDecodeError (BAD_FRAME_RANGE
+   * for a segment with no frame after those fed, INVALID_ARGUMENT for another fps or a segment
+   * of another decoder) and SegmentFreedError for a freed segment; an error changes nothing.
+   */
+  add(segment) {
+    const core = this.#live();
+    const info = SEGMENT_HANDLES.get(segment);
+    if (!info) throw invalidArgument('metrics.add() takes a Segment from decoder.decode()');
+    if (info.core !== core) throw invalidArgument('metrics.add(): the segment belongs to another decoder (each decoder has its own WASM memory)');
+    if (!info.state.alive) throw new SegmentFreedError('metrics.add() of a freed segment');
+    core.checkUsable();
+    const code = core.callModule(() => core.x.rs_metrics_add(this.#handle, info.pointer));
+    if (code !== 0) throw core.metricsError(this.#handle, code);
+  }
+
+  /** The figures as JSON text, byte for byte what `rigstream metrics` prints for the same segments. */
+  json(options = {}) {
+    const core = this.#live();
+    const heatmap = options.heatmap;
+    if (heatmap !== undefined && typeof heatmap !== 'string') throw invalidArgument(`heatmap must be a rig id (string), got ${typeof heatmap}`);
+    return core.metricsJson(this.#handle, heatmap);
+  }
+
+  /** The figures as an object (JSON.parse of json()); { heatmap: rigId } adds that rig's heatmap. */
+  snapshot(options) {
+    return JSON.parse(this.json(options));
+  }
+
+  /** Forgets every frame and rig (options stay). */
+  reset() {
+    const core = this.#live();
+    if (!core.trapped) core.x.rs_metrics_reset(this.#handle);
+  }
+
+  /** Frees the C++ object; later calls throw SegmentFreedError. Idempotent. */
+  destroy() {
+    const handle = this.#handle;
+    if (!handle) return;
+    this.#handle = 0;
+    this.#core.metrics.delete(this);
+    if (!this.#core.trapped) this.#core.x.rs_metrics_destroy(handle);
+  }
+}
+
+if (typeof Symbol.dispose === 'symbol') {
+  MotionMetrics.prototype[Symbol.dispose] = function dispose() { this.destroy(); };
 }
 
 /** A decoder bound to its own WebAssembly instance. Obtain one with `await createDecoder()`. */
@@ -446,11 +567,24 @@ class Decoder {
     }
   }
 
-  /** Frees every live segment and the decoder; later calls throw SegmentFreedError. Idempotent. */
+  /**
+   * Motion metrics computed in this decoder's WASM instance from its segments (options: the
+   * names of METRICS_OPTIONS, numbers; checked as a whole by the first add()).
+   */
+  createMetrics(options = {}) {
+    const core = this.#live();
+    if (options === null || typeof options !== 'object') throw invalidArgument('createMetrics() options must be an object');
+    const metrics = new MotionMetrics(INTERNAL, core, core.createMetrics(options));
+    core.metrics.add(metrics);
+    return metrics;
+  }
+
+  /** Frees every live segment and metrics object and the decoder; later calls throw SegmentFreedError. Idempotent. */
   destroy() {
     const core = this.#core;
     if (!core) return;
     for (const segment of [...core.live]) segment.free();
+    for (const metrics of [...core.metrics]) metrics.destroy();
     if (!core.trapped) {
       core.x.rs_decoder_destroy(core.handle);
       core.x.rs_free(core.scratch);

@@ -2,9 +2,9 @@
 // Hand-written, except constants.d.ts, which the C++ core's generator prints; checked by
 // `tsc --noEmit --strict` in tools/test-js.sh for a consumer with the DOM lib and one with only
 // @types/node (so nothing here may need the DOM lib).
-import type { ErrorCodeName } from './constants.js';
+import type { ErrorCodeName, MetricsOptionName } from './constants.js';
 
-export type { ErrorCodeName };
+export type { ErrorCodeName, MetricsOptionName };
 export {
   ERROR_CODES, LIMIT_NAMES, DEFAULT_LIMITS, FIELD_NAMES,
   HUMANOID_JOINTS, HUMANOID_PARENTS, HUMANOID_JOINT_COUNT, HUMANOID_REST_ROTATIONS,
@@ -193,6 +193,101 @@ export interface Segment {
   [Symbol.dispose](): void;
 }
 
+/** Numeric options of the motion metrics (docs/metrics.md, "Options and defaults"); omitted = default. */
+export type MotionMetricsOptions = Partial<Record<MetricsOptionName, number>>;
+
+/** Speed bands, slowest first. */
+export type SpeedBandName = 'walk' | 'jog' | 'run' | 'sprint';
+
+/** Running figures of one rig (metres, m/s, seconds). */
+export interface RigMotion {
+  readonly id: string;
+  /** null for balls and rigs in no team. */
+  readonly team: string | null;
+  readonly type: string;
+  readonly distance: number;
+  readonly topSpeed: number;
+  readonly sprints: number;
+  /** Distance per speed band. */
+  readonly bands: Readonly<Record<SpeedBandName, number>>;
+  /** Time per speed band. */
+  readonly bandSeconds: Readonly<Record<SpeedBandName, number>>;
+  readonly accelerations: number;
+  readonly decelerations: number;
+  /** Time with an accepted position. */
+  readonly seconds: number;
+  /** Samples rejected as implausible. */
+  readonly glitches: number;
+  /** Balls only: the nearest present player at the current frame, and its distance. */
+  readonly nearest?: string | null;
+  readonly nearestDistance?: number;
+  /** Players only: time as the nearest player within possessionRadius of a ball. */
+  readonly possessionSeconds?: number;
+}
+
+/** One team's shape at the current frame, and its averages over the frames it was present. */
+export interface TeamMotion {
+  readonly id: string;
+  readonly players: number;
+  /** [x, z] */
+  readonly centroid: readonly [number, number];
+  readonly width: number;
+  readonly depth: number;
+  readonly meanDistance: number;
+  readonly average: { readonly width: number; readonly depth: number; readonly meanDistance: number };
+}
+
+/** Seconds per ground cell: seconds[j][i] covers x in [min[0] + i*cell, ...), z in [min[1] + j*cell, ...). */
+export interface MotionHeatmap {
+  readonly rig: string;
+  readonly cell: number;
+  readonly min: readonly [number, number];
+  readonly nx: number;
+  readonly nz: number;
+  readonly outsideSeconds: number;
+  readonly seconds: readonly (readonly number[])[];
+}
+
+/** What snapshot() returns: the object `rigstream metrics` prints. */
+export interface MotionSnapshot {
+  readonly fps: number;
+  /** Distinct frames fed. */
+  readonly frames: number;
+  readonly rigs: readonly RigMotion[];
+  readonly teams: readonly TeamMotion[];
+  /** Present when snapshot({ heatmap }) asked for it. */
+  readonly heatmap?: MotionHeatmap;
+}
+
+/** Which extras a snapshot carries. */
+export interface MotionSnapshotOptions {
+  /** The rig whose heatmap to add (RigDecodeError BAD_VALUE when no such rig was fed). */
+  heatmap?: string;
+}
+
+/**
+ * Motion metrics computed in the decoder's WASM instance (decoder.createMetrics()): segments are
+ * read in place, only the figures cross into JavaScript.
+ */
+export interface MotionMetrics {
+  /** True once destroy() has run (or its decoder was destroyed). */
+  readonly destroyed: boolean;
+  /** Feeds a segment of the same decoder, in frame order. Throws RigDecodeError (BAD_FRAME_RANGE
+   *  when it has no frame after those fed; INVALID_ARGUMENT for another decoder's segment, another
+   *  fps or options that make no sense) or SegmentFreedError; an error changes nothing. */
+  add(segment: Segment): void;
+  /** The figures so far. */
+  snapshot(options?: MotionSnapshotOptions): MotionSnapshot;
+  /** The same as JSON text, byte for byte what the native `rigstream metrics` prints. */
+  json(options?: MotionSnapshotOptions): string;
+  /** Forgets every frame and rig (options stay). */
+  reset(): void;
+  /** Frees the C++ object; later calls throw SegmentFreedError. Idempotent. */
+  destroy(): void;
+  /** destroy(), for `using metrics = decoder.createMetrics()`. */
+  [Symbol.dispose](): void;
+}
+
 /** A decoder bound to its own WebAssembly instance (from `await createDecoder()`). */
 export interface Decoder {
   readonly variant: 'simd' | 'scalar';
@@ -211,7 +306,9 @@ export interface Decoder {
   decodeMany(inputs: Iterable<SegmentInput>): SegmentArrays[];
   /** Yields segments; each is freed when the next one is requested or the loop ends. */
   stream(inputs: AsyncIterable<SegmentInput> | Iterable<SegmentInput>): AsyncGenerator<Segment, void, undefined>;
-  /** Frees every live segment and the decoder. Idempotent. */
+  /** Motion metrics over this decoder's segments (throws RigDecodeError for an unknown option). */
+  createMetrics(options?: MotionMetricsOptions): MotionMetrics;
+  /** Frees every live segment and metrics object, and the decoder. Idempotent. */
   destroy(): void;
   /** destroy(), for `using decoder = await createDecoder()`. */
   [Symbol.dispose](): void;

@@ -1,5 +1,5 @@
 /* rigstream/codes.h — the one list of each set of constants that crosses the C++/JavaScript
- * boundary: error codes, limits, rig fields, rig strings and joint counts.
+ * boundary: error codes, limits, rig fields, rig strings, joint counts and metrics options.
  *
  * Each list is an X-macro: RIGSTREAM_ERROR_CODES(X) expands X(...) once per entry. Everything
  * else is derived from these lists and never retyped: rigstream::ErrorCode and error_code_name()
@@ -82,5 +82,23 @@
   X(0, numRot, NUM_ROT)       \
   X(1, numOff, NUM_OFF)       \
   X(2, numLen, NUM_LEN)
+
+/* The numeric options of rigstream::MetricsOptions (metrics.h) a host may set through
+ * rs_metrics_set_option: X(index, member, jsName, NAME) — the MetricsOptions member (an lvalue
+ * expression of it), the key of the npm package's createMetrics() options, RS_METRICS_NAME.
+ * Team assignments, the ball type and fixed heatmap bounds are not settable this way. */
+#define RIGSTREAM_METRICS_OPTIONS(X)                                                              \
+  X(0, smoothing_seconds, smoothingSeconds, SMOOTHING_SECONDS) /* speed window, seconds */        \
+  X(1, band_edges[0], jogSpeed, JOG_SPEED)                     /* walk < this <= jog, m/s */      \
+  X(2, band_edges[1], runSpeed, RUN_SPEED)                     /* jog < this <= run */            \
+  X(3, band_edges[2], sprintBandSpeed, SPRINT_BAND_SPEED)      /* run < this <= sprint band */    \
+  X(4, sprint_speed, sprintSpeed, SPRINT_SPEED)                /* a sprint is speed >= this ... */\
+  X(5, sprint_min_seconds, sprintMinSeconds, SPRINT_MIN_SECONDS) /* ... held this long */         \
+  X(6, accel_threshold, accelThreshold, ACCEL_THRESHOLD)       /* m/s^2 */                        \
+  X(7, accel_min_seconds, accelMinSeconds, ACCEL_MIN_SECONDS)                                     \
+  X(8, max_person_speed, maxPersonSpeed, MAX_PERSON_SPEED)     /* faster steps are glitches */    \
+  X(9, max_ball_speed, maxBallSpeed, MAX_BALL_SPEED)                                              \
+  X(10, possession_radius, possessionRadius, POSSESSION_RADIUS) /* metres */                      \
+  X(11, heatmap_cell, heatmapCell, HEATMAP_CELL)               /* metres */
 
 #endif /* RIGSTREAM_CODES_H */

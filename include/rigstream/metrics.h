@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -137,5 +138,26 @@ class MotionMetrics {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+// What metrics_json() adds to the figures: the heatmap of one rig (an index of rig(), from
+// find_rig()), or none (-1, or any index >= rig_count()).
+struct MetricsJsonOptions {
+  long heatmap_rig = -1;
+};
+
+// The figures as one JSON object, the text `rigstream metrics` prints and the C ABI returns
+// (rs_metrics_json), so both are the same bytes: {"fps", "frames", "rigs": [...], "teams": [...]}
+// and optionally "heatmap" (docs/cli.md describes the fields). Numbers are the shortest text that parses
+// back to the same double (std::to_chars without a format, written out by hand because the
+// WebAssembly toolchain's library lacks it); non-finite ones are the strings "NaN", "Infinity".
+std::string metrics_json(const MotionMetrics& metrics, const MetricsJsonOptions& options = {});
+
+// Appends one number as metrics_json() writes it (public so tests can hold it against
+// std::to_chars on the native toolchain).
+void append_json_number(std::string& out, double value);
+
+// Appends `text` as a JSON string literal: quote, backslash and control characters escaped, every
+// other byte (UTF-8 included) as is. The one JSON string writer of the core and the tools.
+void append_json_string(std::string& out, std::string_view text);
 
 }  // namespace rigstream

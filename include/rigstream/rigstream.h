@@ -40,6 +40,7 @@ extern "C" {
 
 typedef struct rs_decoder rs_decoder;
 typedef struct rs_segment rs_segment;
+typedef struct rs_metrics rs_metrics;
 
 /* The constants below are generated from the lists of rigstream/codes.h, the one place each is
  * written (the C++ enums and the JavaScript constants come from the same lists). */
@@ -72,6 +73,12 @@ enum { RIGSTREAM_RIG_NUMS(RS_X_NUM_) };
 #define RS_X_LIMIT_(index, member, js_name, upper, type, value) RS_LIMIT_##upper = index,
 enum { RIGSTREAM_LIMITS(RS_X_LIMIT_) };
 #undef RS_X_LIMIT_
+
+/* The settable numeric options of rigstream::MetricsOptions: RS_METRICS_SMOOTHING_SECONDS = 0,
+ * RS_METRICS_JOG_SPEED, ..., RS_METRICS_HEATMAP_CELL = 11 (see codes.h for each one). */
+#define RS_X_METRICS_OPTION_(index, member, js_name, upper) RS_METRICS_##upper = index,
+enum { RIGSTREAM_METRICS_OPTIONS(RS_X_METRICS_OPTION_) };
+#undef RS_X_METRICS_OPTION_
 
 /* ---- library ----------------------------------------------------------------------------- */
 
@@ -190,6 +197,53 @@ const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, 
  * writing nothing. */
 int32_t rs_rig_pose(const rs_segment* segment, size_t rig, double frame, float* positions,
                     float* world_rotations);
+
+/* ---- motion metrics (docs/metrics.md) ---------------------------------------------------- */
+
+/* An empty rigstream::MotionMetrics with default options. NULL when out of memory. It holds no
+ * reference to any segment: each rs_metrics_add reads the segment's arena in place, during the
+ * call only. */
+rs_metrics* rs_metrics_create(void);
+
+/* Frees a metrics object and every string it returned. NULL is a no-op. */
+void rs_metrics_destroy(rs_metrics* metrics);
+
+/* Sets one RS_METRICS_* option to a finite `value`. Only before the first rs_metrics_add or
+ * after rs_metrics_reset (figures are never mixed from two settings). The options as a whole
+ * (e.g. increasing band speeds) are checked by the next rs_metrics_add, so they may be set in
+ * any order. Returns RS_OK, or RS_INVALID_ARGUMENT (NULL metrics, unknown option, non-finite
+ * value, frames already fed), recorded in rs_metrics_last_error_* and leaving the option as it
+ * was. */
+int32_t rs_metrics_set_option(rs_metrics* metrics, int32_t option, double value);
+
+/* Feeds a decoded segment's frames, in frame order (MotionMetrics::add): a rig's frames at or
+ * before the last one fed for it are ignored, so overlapping segments never count twice.
+ * Returns RS_OK, or, changing nothing: RS_INVALID_ARGUMENT (NULL metrics or segment, options
+ * that make no sense, a segment with another fps than the first), RS_BAD_FRAME_RANGE (every
+ * frame of the segment is at or before the last frame fed: out of order or fed twice),
+ * RS_OUT_OF_MEMORY. The error is recorded in rs_metrics_last_error_*. */
+int32_t rs_metrics_add(rs_metrics* metrics, const rs_segment* segment);
+
+/* Forgets every frame and rig; options stay. NULL is a no-op. */
+void rs_metrics_reset(rs_metrics* metrics);
+
+/* The figures as JSON (rigstream::metrics_json: the very bytes `rigstream metrics` prints), as
+ * pointer + *length (length may be NULL); NUL-terminated. `heatmap_rig` (UTF-8, `rig_length`
+ * bytes) names the rig whose heatmap is added, NULL for none. Valid until the next call on this
+ * object or its destruction. NULL (and length 0) for a NULL metrics, NULL `heatmap_rig` with a
+ * non-zero length (RS_INVALID_ARGUMENT) or a rig not seen yet (RS_BAD_VALUE), recorded in
+ * rs_metrics_last_error_*. */
+const char* rs_metrics_json(rs_metrics* metrics, const char* heatmap_rig, size_t rig_length,
+                            size_t* length);
+
+/* The status of the last rs_metrics_set_option, rs_metrics_add or rs_metrics_json (RS_OK after a
+ * success); RS_INVALID_ARGUMENT for a NULL metrics. */
+int32_t rs_metrics_last_error_code(const rs_metrics* metrics);
+
+/* The last error's JSON path ("header.fps", "" when none) and sentence, as pointer + *length
+ * (length may be NULL); valid until the next call on this object. "" for a NULL metrics. */
+const char* rs_metrics_last_error_path(const rs_metrics* metrics, size_t* length);
+const char* rs_metrics_last_error_message(const rs_metrics* metrics, size_t* length);
 
 #ifdef __cplusplus
 }  /* extern "C" */

@@ -1,4 +1,5 @@
-// The C ABI (include/rigstream/rigstream.h) over rigstream::decode_segment.
+// The C ABI (include/rigstream/rigstream.h) over rigstream::decode_segment and
+// rigstream::MotionMetrics.
 //
 // Compiled into rigstream_core for native and WebAssembly builds alike. Nothing here may throw
 // across the ABI: natively, allocation failures become RS_OUT_OF_MEMORY; the WebAssembly build has
@@ -19,6 +20,7 @@
 #endif
 
 #include "rigstream/error.h"
+#include "rigstream/metrics.h"
 #include "rigstream/pose.h"
 #include "rigstream/segment.h"
 
@@ -29,6 +31,13 @@ struct rs_decoder {
 
 struct rs_segment {
   rigstream::Segment segment;
+};
+
+struct rs_metrics {
+  rigstream::MetricsOptions options;  // what the next MotionMetrics is built with
+  rigstream::MotionMetrics metrics{rigstream::MetricsOptions{}};  // its constructor is explicit
+  rigstream::Error last_error;
+  std::string json;  // the last rs_metrics_json text (the ABI hands out a pointer into it)
 };
 
 namespace {
@@ -71,6 +80,11 @@ const char* string_out(const std::string& text, size_t* length) {
 const char* empty_string(size_t* length) {
   if (length) *length = 0;
   return "";
+}
+
+const char* empty_null(size_t* length) {
+  if (length) *length = 0;
+  return nullptr;
 }
 
 const rigstream::Rig* rig_at(const rs_segment* segment, size_t rig) {
@@ -154,6 +168,68 @@ int32_t pose_rig(const rigstream::Segment& segment, const rigstream::Rig& rig, d
   frame.len = rig.numLen >= static_cast<uint32_t>(pose::kJointCount)
                   ? segment.data(rig.field(Field::boneLen)) : nullptr;
   return pose::forward_kinematics(frame, positions, world_rotations) ? RS_OK : RS_INVALID_ARGUMENT;
+}
+
+// The MetricsOptions member an RS_METRICS_* option names; NULL for an unknown option.
+double* metrics_option(rigstream::MetricsOptions& options, int32_t option) {
+  switch (option) {
+#define RS_X_OPTION(index, member, js_name, upper) \
+  case RS_METRICS_##upper: return &options.member;
+    RIGSTREAM_METRICS_OPTIONS(RS_X_OPTION)
+#undef RS_X_OPTION
+    default: return nullptr;
+  }
+}
+
+int32_t metrics_fail(rs_metrics* metrics, ErrorCode code, const std::string& path, const std::string& message) {
+  metrics->last_error = rigstream::make_error(code, path, message);
+  return code_of(code);
+}
+
+// Options change only while nothing was fed: figures never mix two settings. The metrics are
+// rebuilt with the new options (MotionMetrics takes them at construction).
+int32_t set_metrics_option(rs_metrics* metrics, int32_t option, double value) {
+  double* slot = metrics_option(metrics->options, option);
+  if (!slot) return metrics_fail(metrics, ErrorCode::invalid_argument, "", "unknown metrics option " + std::to_string(option));
+  if (!std::isfinite(value)) return metrics_fail(metrics, ErrorCode::invalid_argument, "", "metrics options must be finite numbers");
+  if (metrics->metrics.frames() > 0) {
+    return metrics_fail(metrics, ErrorCode::invalid_argument, "",
+                        "metrics options can change only before the first segment or after reset");
+  }
+  *slot = value;
+  metrics->metrics = rigstream::MotionMetrics(metrics->options);
+  metrics->last_error = rigstream::Error{};
+  return RS_OK;
+}
+
+// A segment with no frame after the last one fed adds nothing: it came out of order or twice,
+// which a host wants to hear about rather than have silently ignored.
+int32_t add_segment(rs_metrics* metrics, const rigstream::Segment& segment) {
+  const rigstream::MotionMetrics& m = metrics->metrics;
+  if (m.frames() > 0 && segment.endFrame <= m.current_frame()) {
+    return metrics_fail(metrics, ErrorCode::bad_frame_range, "header.endFrame",
+                        "segment frames " + std::to_string(segment.startFrame) + ".." +
+                            std::to_string(segment.endFrame) + " are all at or before frame " +
+                            std::to_string(m.current_frame()) + ", already fed (out of order or twice)");
+  }
+  metrics->last_error = metrics->metrics.add(segment);
+  return code_of(metrics->last_error.code);
+}
+
+const char* metrics_json_into(rs_metrics* metrics, const char* heatmap_rig, size_t rig_length,
+                              size_t* length) {
+  rigstream::MetricsJsonOptions options;
+  if (heatmap_rig) {
+    const std::string id(heatmap_rig, rig_length);
+    options.heatmap_rig = metrics->metrics.find_rig(id);
+    if (options.heatmap_rig < 0) {
+      metrics_fail(metrics, ErrorCode::bad_value, "heatmap", "no rig '" + id + "' in the metrics");
+      return empty_null(length);
+    }
+  }
+  metrics->json = rigstream::metrics_json(metrics->metrics, options);
+  metrics->last_error = rigstream::Error{};
+  return string_out(metrics->json, length);
 }
 
 }  // namespace
@@ -343,6 +419,74 @@ int32_t rs_rig_pose(const rs_segment* segment, size_t rig, double frame, float* 
   // Local frame index; +-inf clamp to the ends like any out-of-range frame.
   const double t = frame - static_cast<double>(r->startFrame);
   return pose_rig(segment->segment, *r, t, positions, world_rotations);
+}
+
+rs_metrics* rs_metrics_create(void) { return new (std::nothrow) rs_metrics{}; }
+
+void rs_metrics_destroy(rs_metrics* metrics) { delete metrics; }
+
+int32_t rs_metrics_set_option(rs_metrics* metrics, int32_t option, double value) {
+  if (!metrics) return RS_INVALID_ARGUMENT;
+#if defined(__cpp_exceptions)
+  try {
+    return set_metrics_option(metrics, option, value);
+  } catch (const std::bad_alloc&) {
+    return metrics_fail(metrics, ErrorCode::out_of_memory, "", "out of memory while setting an option");
+  }
+#else
+  return set_metrics_option(metrics, option, value);
+#endif
+}
+
+int32_t rs_metrics_add(rs_metrics* metrics, const rs_segment* segment) {
+  if (!metrics) return RS_INVALID_ARGUMENT;
+  if (!segment) return metrics_fail(metrics, ErrorCode::invalid_argument, "", "rs_metrics_add: segment is NULL");
+#if defined(__cpp_exceptions)
+  try {
+    return add_segment(metrics, segment->segment);
+  } catch (const std::bad_alloc&) {
+    return metrics_fail(metrics, ErrorCode::out_of_memory, "", "out of memory while adding a segment");
+  }
+#else
+  return add_segment(metrics, segment->segment);
+#endif
+}
+
+void rs_metrics_reset(rs_metrics* metrics) {
+  if (!metrics) return;
+  metrics->metrics.reset();
+  metrics->last_error = rigstream::Error{};
+}
+
+const char* rs_metrics_json(rs_metrics* metrics, const char* heatmap_rig, size_t rig_length,
+                            size_t* length) {
+  if (!metrics) return empty_null(length);
+  if (!heatmap_rig && rig_length != 0) {
+    metrics_fail(metrics, ErrorCode::invalid_argument, "", "rs_metrics_json: heatmap_rig is NULL");
+    return empty_null(length);
+  }
+#if defined(__cpp_exceptions)
+  try {
+    return metrics_json_into(metrics, heatmap_rig, rig_length, length);
+  } catch (const std::bad_alloc&) {
+    metrics_fail(metrics, ErrorCode::out_of_memory, "", "out of memory while writing the JSON");
+    return empty_null(length);
+  }
+#else
+  return metrics_json_into(metrics, heatmap_rig, rig_length, length);
+#endif
+}
+
+int32_t rs_metrics_last_error_code(const rs_metrics* metrics) {
+  return metrics ? code_of(metrics->last_error.code) : RS_INVALID_ARGUMENT;
+}
+
+const char* rs_metrics_last_error_path(const rs_metrics* metrics, size_t* length) {
+  return metrics ? string_out(metrics->last_error.path, length) : empty_string(length);
+}
+
+const char* rs_metrics_last_error_message(const rs_metrics* metrics, size_t* length) {
+  return metrics ? string_out(metrics->last_error.message, length) : empty_string(length);
 }
 
 }  // extern "C"

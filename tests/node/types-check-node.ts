@@ -1,7 +1,7 @@
 // Compile-only check that the decoder's types need no DOM lib: a Node.js project with
 // `--lib es2022 --types node` (tsconfig-node.json) uses the package's main API.
 import { createDecoder, createWorkerDecoder, sampleRig, RigDecodeError } from 'rigstream';
-import type { Segment, SegmentArrays, RigPose } from 'rigstream';
+import type { Segment, SegmentArrays, RigPose, MotionMetrics, MotionSnapshot } from 'rigstream';
 import { readFile } from 'node:fs/promises';
 
 async function run(file: string): Promise<number> {
@@ -18,6 +18,14 @@ async function run(file: string): Promise<number> {
   const pool = await createWorkerDecoder({ workers: 2 });
   const copy: SegmentArrays = await pool.decode(bytes);
   pool.terminate();
+  {
+    const metrics: MotionMetrics = decoder.createMetrics({ sprintSpeed: 6.5 });
+    const segment = decoder.decode(bytes);
+    metrics.add(segment);
+    const snap: MotionSnapshot = metrics.snapshot();
+    total += snap.fps + snap.frames + (snap.rigs[0]?.distance ?? 0);
+    metrics.destroy();
+  }
   decoder.destroy();
   return total + copy.rigs.length;
 }

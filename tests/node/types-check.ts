@@ -5,6 +5,7 @@ import {
   RigDecodeError, SegmentFreedError, ERROR_CODES, DEFAULT_LIMITS, HUMANOID_JOINTS,
 } from 'rigstream';
 import type { Decoder, Segment, Rig, RigArrays, SegmentArrays, RigPose, RigErrorCode, DecoderOptions, ErrorCodeName } from 'rigstream';
+import type { MotionMetrics, MotionMetricsOptions, MotionSnapshot, RigMotion, TeamMotion, MetricsOptionName } from 'rigstream';
 import * as inline from 'rigstream/inline';
 import type { WorkerRequest, WorkerReply } from 'rigstream/worker';
 import { RigLoader, RigLoadError, RigPlayer, SegmentTimeline, parseManifest, toAnimationClip } from 'rigstream/three';
@@ -41,6 +42,22 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   const lengths: number[] = decoder.decodeEach([text, bytes.buffer], (s) => s.rigs.length);
   const copies: SegmentArrays[] = decoder.decodeMany([text]);
   for await (const s of decoder.stream([text])) total += s.rigs.length;
+  {
+    const name: MetricsOptionName = 'smoothingSeconds';
+    const options: MotionMetricsOptions = { [name]: 0.5, heatmapCell: 2 };
+    using metrics: MotionMetrics = decoder.createMetrics(options);
+    const segment = decoder.decode(text);
+    metrics.add(segment);
+    const snap: MotionSnapshot = metrics.snapshot({ heatmap: 'ball' });
+    const rig: RigMotion | undefined = snap.rigs[0];
+    const team: TeamMotion | undefined = snap.teams[0];
+    const walked: number = rig ? rig.bands.walk + rig.bandSeconds.sprint : 0;
+    const teamName: string | null = rig ? rig.team : null;
+    total += walked + (team ? team.centroid[0] + team.average.width : 0) + (teamName?.length ?? 0);
+    total += (snap.heatmap?.seconds[0]?.[0] ?? 0) + metrics.json().length + (metrics.destroyed ? 1 : 0);
+    metrics.reset();
+    segment.free();
+  }
   decoder.destroy();
   const worker = await createWorkerDecoder({ simd: false, workers: 2, workerUrl: new URL('./w.js', 'http://h/') });
   const fromWorker: SegmentArrays = await worker.decode(bytes.buffer as ArrayBuffer, { transfer: true });

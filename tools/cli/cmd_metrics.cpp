@@ -9,7 +9,6 @@
 
 #include "commands.h"
 #include "dump_cli.h"
-#include "dump_format.h"
 #include "rigstream/metrics.h"
 #include "rigstream/segment.h"
 #include "segment_list.h"
@@ -117,120 +116,6 @@ Error feed(const std::vector<tools::SegmentSource>& sources, const DecodeOptions
   return {};
 }
 
-void number(std::string& out, const char* key, double value) {
-  out += '"';
-  out += key;
-  out += "\":";
-  tools::append_json_double(out, value);
-}
-
-void text(std::string& out, const char* key, const std::string& value) {
-  out += '"';
-  out += key;
-  out += "\":";
-  tools::append_json_string(out, value);
-}
-
-void rig_json(std::string& out, const MotionMetrics& m, const RigMetrics& r) {
-  out += '{';
-  text(out, "id", r.id);
-  out += ",\"team\":";
-  if (r.team.empty()) out += "null";
-  else tools::append_json_string(out, r.team);
-  out += ',';
-  text(out, "type", r.type);
-  out += ',', number(out, "distance", r.distance);
-  out += ',', number(out, "topSpeed", r.top_speed);
-  out += ',', number(out, "sprints", r.sprints);
-  out += ",\"bands\":{";
-  for (int b = 0; b < kSpeedBandCount; ++b) {
-    if (b) out += ',';
-    number(out, speed_band_name(b), r.band_distance[b]);
-  }
-  out += "},\"bandSeconds\":{";
-  for (int b = 0; b < kSpeedBandCount; ++b) {
-    if (b) out += ',';
-    number(out, speed_band_name(b), r.band_seconds[b]);
-  }
-  out += "},";
-  number(out, "accelerations", r.accelerations);
-  out += ',', number(out, "decelerations", r.decelerations);
-  out += ',', number(out, "seconds", static_cast<double>(r.frames) / m.fps());
-  out += ',', number(out, "glitches", static_cast<double>(r.glitches));
-  if (r.is_ball) {
-    out += ",\"nearest\":";
-    if (r.nearest_rig < 0) out += "null";
-    else tools::append_json_string(out, m.rig(static_cast<size_t>(r.nearest_rig)).id);
-    out += ',', number(out, "nearestDistance", r.nearest_rig < 0 ? 0 : r.nearest_distance);
-  } else {
-    out += ',', number(out, "possessionSeconds", r.possession_seconds);
-  }
-  out += '}';
-}
-
-void team_json(std::string& out, const TeamMetrics& t) {
-  out += '{';
-  text(out, "id", t.id);
-  out += ',', number(out, "players", t.players);
-  out += ",\"centroid\":[";
-  tools::append_json_double(out, t.centroid[0]);
-  out += ',';
-  tools::append_json_double(out, t.centroid[1]);
-  out += "],";
-  number(out, "width", t.width);
-  out += ',', number(out, "depth", t.depth);
-  out += ',', number(out, "meanDistance", t.mean_distance);
-  out += ",\"average\":{";
-  number(out, "width", t.average_width);
-  out += ',', number(out, "depth", t.average_depth);
-  out += ',', number(out, "meanDistance", t.average_mean_distance);
-  out += "}}";
-}
-
-void heatmap_json(std::string& out, const MotionMetrics& m, size_t index) {
-  const HeatmapView v = m.heatmap(index);
-  out += ",\n\"heatmap\":{";
-  text(out, "rig", m.rig(index).id);
-  out += ',', number(out, "cell", v.cell);
-  out += ",\"min\":[";
-  tools::append_json_double(out, v.min_x);
-  out += ',';
-  tools::append_json_double(out, v.min_z);
-  out += "],";
-  number(out, "nx", v.nx);
-  out += ',', number(out, "nz", v.nz);
-  out += ',', number(out, "outsideSeconds", static_cast<double>(v.outside) / m.fps());
-  out += ",\"seconds\":[";
-  for (uint32_t j = 0; j < v.nz; ++j) {
-    out += j ? ",\n[" : "\n[";
-    for (uint32_t i = 0; i < v.nx; ++i) {
-      if (i) out += ',';
-      tools::append_json_double(out, static_cast<double>(v.at(i, j)) / m.fps());
-    }
-    out += ']';
-  }
-  out += "]}";
-}
-
-std::string report(const MotionMetrics& m, long heatmap_rig) {
-  std::string out = "{";
-  number(out, "fps", m.fps());
-  out += ',', number(out, "frames", static_cast<double>(m.frames()));
-  out += ",\"rigs\":[";
-  for (size_t i = 0; i < m.rig_count(); ++i) {
-    out += i ? ",\n" : "\n";
-    rig_json(out, m, m.rig(i));
-  }
-  out += "],\n\"teams\":[";
-  for (size_t i = 0; i < m.team_count(); ++i) {
-    out += i ? ",\n" : "\n";
-    team_json(out, m.team(i));
-  }
-  out += ']';
-  if (heatmap_rig >= 0) heatmap_json(out, m, static_cast<size_t>(heatmap_rig));
-  return out + "}\n";
-}
-
 }  // namespace
 
 int run_metrics(int argc, char** argv) {
@@ -252,7 +137,7 @@ int run_metrics(int argc, char** argv) {
     tools::report_error(make_error(ErrorCode::bad_value, "--heatmap", "no rig '" + args.heatmap + "' in the input"), "");
     return 1;
   }
-  if (Error e = tools::write_output("-", report(metrics, heatmap_rig)); e.code != ErrorCode::ok) {
+  if (Error e = tools::write_output("-", metrics_json(metrics, {heatmap_rig})); e.code != ErrorCode::ok) {
     tools::report_error(e, "-");
     return 1;
   }

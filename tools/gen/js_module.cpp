@@ -10,6 +10,7 @@
 #include "rigstream/codes.h"
 #include "rigstream/error.h"
 #include "rigstream/limits.h"
+#include "rigstream/metrics.h"
 #include "rigstream/pose.h"
 #include "rigstream/rigstream.h"
 #include "rigstream/segment.h"
@@ -43,10 +44,11 @@ constexpr int kLimitIndices[] = {RIGSTREAM_LIMITS(RIGSTREAM_X_INDEX)};
 constexpr int kFieldIndices[] = {RIGSTREAM_FIELDS(RIGSTREAM_X_INDEX)};
 constexpr int kStringIndices[] = {RIGSTREAM_RIG_STRINGS(RIGSTREAM_X_INDEX)};
 constexpr int kNumIndices[] = {RIGSTREAM_RIG_NUMS(RIGSTREAM_X_INDEX)};
+constexpr int kMetricsOptionIndices[] = {RIGSTREAM_METRICS_OPTIONS(RIGSTREAM_X_INDEX)};
 #undef RIGSTREAM_X_INDEX
 static_assert(numbered_in_order(kErrorValues) && numbered_in_order(kLimitIndices) &&
                   numbered_in_order(kFieldIndices) && numbered_in_order(kStringIndices) &&
-                  numbered_in_order(kNumIndices),
+                  numbered_in_order(kNumIndices) && numbered_in_order(kMetricsOptionIndices),
               "codes.h lists must number their entries 0, 1, 2, ...");
 
 // JavaScript numbers are exact up to 2^53: every default must be.
@@ -201,6 +203,24 @@ Strings wasm_exports() {
   return names;
 }
 
+Strings metrics_option_names() {
+#define RIGSTREAM_X_NAME(index, member, js_name, upper) #js_name,
+  return {RIGSTREAM_METRICS_OPTIONS(RIGSTREAM_X_NAME)};
+#undef RIGSTREAM_X_NAME
+}
+
+// Each option's default as metrics_json() prints numbers (shortest round trip).
+Strings metrics_option_defaults() {
+  const MetricsOptions defaults;
+  Strings values;
+#define RIGSTREAM_X_DEFAULT(index, member, js_name, upper) \
+  values.emplace_back();                                   \
+  append_json_number(values.back(), defaults.member);
+  RIGSTREAM_METRICS_OPTIONS(RIGSTREAM_X_DEFAULT)
+#undef RIGSTREAM_X_DEFAULT
+  return values;
+}
+
 Strings joint_names() {
   Strings names;
   for (int j = 0; j < pose::kJointCount; ++j) names.push_back(pose::joint_name(j));
@@ -242,6 +262,13 @@ void add_codes(std::vector<JsConstant>& out) {
                  indices_object(string_names()), record_of(literal_union(string_names()))});
   out.push_back({"RIG_NUMS", "Index of each joint count in the C ABI (rs_rig_num).",
                  indices_object(num_names()), record_of(literal_union(num_names()))});
+  const Strings options = metrics_option_names();
+  out.push_back({"METRICS_OPTIONS", "Index of each metrics option in the C ABI (rs_metrics_set_option).",
+                 indices_object(options), record_of("MetricsOptionName")});
+  out.push_back({"METRICS_OPTION_NAMES", "The names createMetrics() accepts, in index order.",
+                 frozen_array(quoted_all(options)), readonly_tuple(options)});
+  out.push_back({"DEFAULT_METRICS_OPTIONS", "Each metrics option's default (rigstream::MetricsOptions{}).",
+                 frozen_object(options, metrics_option_defaults()), record_of("MetricsOptionName")});
 }
 
 void add_build(std::vector<JsConstant>& out) {
@@ -322,7 +349,8 @@ void write_js_module(std::ostream& out) {
 void write_js_declarations(std::ostream& out) {
   out << kBanner << "\n";
   out << type_alias("ErrorCodeName", error_names()) << type_alias("LimitName", limit_names())
-      << type_alias("FieldName", field_names()) << type_alias("HumanoidJointName", joint_names());
+      << type_alias("FieldName", field_names())
+      << type_alias("MetricsOptionName", metrics_option_names()) << type_alias("HumanoidJointName", joint_names());
   for (const JsConstant& c : js_constants())
     out << "\n/** " << c.doc << " */\nexport const " << c.name << ": " << c.type << ";\n";
 }

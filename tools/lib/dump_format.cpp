@@ -2,6 +2,8 @@
 // locale or printf precision guesswork.
 #include "dump_format.h"
 
+#include "rigstream/metrics.h"
+
 #include <charconv>
 #include <cmath>
 
@@ -9,29 +11,7 @@ namespace rigstream {
 namespace tools {
 
 void append_json_string(std::string& out, std::string_view text) {
-  static const char kHex[] = "0123456789abcdef";
-  out.push_back('"');
-  for (char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\b': out += "\\b"; break;
-      case '\f': out += "\\f"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (byte < 0x20) {
-          out += "\\u00";
-          out.push_back(kHex[byte >> 4]);
-          out.push_back(kHex[byte & 15]);
-        } else {
-          out.push_back(c);
-        }
-    }
-  }
-  out.push_back('"');
+  rigstream::append_json_string(out, text);  // the core's writer (metrics.h)
 }
 
 namespace {

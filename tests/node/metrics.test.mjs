@@ -1,0 +1,113 @@
+// Motion metrics in WASM (decoder.createMetrics()) against the native CLI: segments written by
+// `rigstream simulate` are fed one by one, and after each one the WASM report is byte for byte
+// what `rigstream metrics` prints over the same first k segment files, in both module variants.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync, readdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { createDecoder, RigDecodeError, SegmentFreedError } from 'rigstream';
+import { runCli, tempDir } from './helpers.mjs';
+
+let tmp;
+let files;  // the simulated segment files, in frame order
+before(() => {
+  tmp = tempDir();
+  const out = join(tmp.dir, 'sim');
+  const made = runCli(['simulate', '--seed', '3', '--seconds', '6', '--segment', '1', '--out', out]);
+  assert.equal(made.status, 0, made.stderr);
+  files = readdirSync(out).filter((name) => name.startsWith('seg-')).sort().map((name) => join(out, name));
+  assert.ok(files.length >= 6, `simulate wrote ${files.length} segments`);
+});
+after(() => tmp.cleanup());
+
+function nativeMetrics(paths, extra = []) {
+  const result = runCli(['metrics', ...extra, ...paths]);
+  assert.equal(result.status, 0, result.stderr);
+  return result.stdout;
+}
+
+for (const simd of [true, false]) {
+  const variant = simd ? 'simd' : 'scalar';
+
+  test(`${variant}: after every segment the WASM metrics equal the native CLI over the same prefix`, async () => {
+    const decoder = await createDecoder({ simd });
+    assert.equal(decoder.variant, variant);
+    const metrics = decoder.createMetrics();
+    for (let k = 0; k < files.length; k++) {
+      const segment = decoder.decode(readFileSync(files[k]));
+      metrics.add(segment);
+      segment.free();  // the metrics keep no reference to the segment
+      const prefix = files.slice(0, k + 1);
+      const expected = nativeMetrics(prefix);
+      assert.equal(metrics.json(), expected, `text after ${k + 1} segments`);
+      assert.deepEqual(metrics.snapshot(), JSON.parse(expected), `object after ${k + 1} segments`);
+      const heat = nativeMetrics(prefix, ['--heatmap', 'home-2']);
+      assert.equal(metrics.json({ heatmap: 'home-2' }), heat);
+      assert.deepEqual(metrics.snapshot({ heatmap: 'home-2' }), JSON.parse(heat));
+    }
+    const last = metrics.snapshot({ heatmap: 'ball' });
+    assert.equal(last.frames, files.length * 30);
+    assert.ok(last.rigs.some((rig) => rig.type === 'ball' && 'nearest' in rig));
+    assert.equal(last.heatmap?.rig, 'ball');
+    metrics.reset();
+    assert.deepEqual(metrics.snapshot().rigs, []);
+    const heapWithMetrics = decoder.heapUsed();
+    metrics.destroy();
+    assert.ok(decoder.heapUsed() < heapWithMetrics, 'destroy() frees the C++ object');
+    metrics.destroy();  // idempotent
+    assert.equal(metrics.destroyed, true);
+    assert.throws(() => metrics.snapshot(), SegmentFreedError);
+    decoder.destroy();
+  });
+
+  test(`${variant}: options reach the C++ metrics (the same as the CLI's --smoothing and --cell)`, async () => {
+    const decoder = await createDecoder({ simd });
+    const metrics = decoder.createMetrics({ smoothingSeconds: 1.5, heatmapCell: 2 });
+    for (const file of files.slice(0, 3)) {
+      const segment = decoder.decode(readFileSync(file));
+      metrics.add(segment);
+      segment.free();
+    }
+    const expected = nativeMetrics(files.slice(0, 3), ['--smoothing', '1.5', '--cell', '2', '--heatmap', 'away-1']);
+    assert.equal(metrics.json({ heatmap: 'away-1' }), expected);
+    assert.throws(() => decoder.createMetrics({ nope: 1 }), (e) => e instanceof RigDecodeError && e.code === 'INVALID_ARGUMENT' && /unknown metrics option nope/.test(e.message));
+    assert.throws(() => decoder.createMetrics({ jogSpeed: Number.NaN }), (e) => e instanceof RigDecodeError && e.code === 'INVALID_ARGUMENT');
+    assert.throws(() => decoder.createMetrics({ jogSpeed: '2' }), /must be a number/);
+    // Consistent as a whole is checked by the first add(), which then changes nothing.
+    const inverted = decoder.createMetrics({ jogSpeed: 5, runSpeed: 4 });
+    const segment = decoder.decode(readFileSync(files[0]));
+    assert.throws(() => inverted.add(segment), (e) => e instanceof RigDecodeError && e.code === 'INVALID_ARGUMENT' && /band_edges/.test(e.message));
+    assert.equal(inverted.snapshot().frames, 0);
+    decoder.destroy();
+    assert.equal(inverted.destroyed, true, 'the decoder destroys its metrics');
+    assert.throws(() => inverted.add(segment), SegmentFreedError);
+  });
+
+  test(`${variant}: out of order, freed, foreign and non-segments give clear errors and change nothing`, async () => {
+    const decoder = await createDecoder({ simd });
+    const other = await createDecoder({ simd });
+    const metrics = decoder.createMetrics();
+    const first = decoder.decode(readFileSync(files[0]));
+    const second = decoder.decode(readFileSync(files[1]));
+    metrics.add(second);
+    const before = metrics.json();
+    assert.throws(() => metrics.add(first), (e) => e instanceof RigDecodeError && e.code === 'BAD_FRAME_RANGE' && /already fed/.test(e.message));
+    assert.throws(() => metrics.add(second), (e) => e instanceof RigDecodeError && e.code === 'BAD_FRAME_RANGE');
+    const third = decoder.decode(readFileSync(files[2]));
+    third.free();
+    assert.throws(() => metrics.add(third), SegmentFreedError);
+    const foreign = other.decode(readFileSync(files[2]));
+    assert.throws(() => metrics.add(foreign), (e) => e instanceof RigDecodeError && e.code === 'INVALID_ARGUMENT' && /another decoder/.test(e.message));
+    // @ts-ignore deliberately not a Segment
+    assert.throws(() => metrics.add(foreign.toArrays()), /takes a Segment/);
+    assert.throws(() => metrics.snapshot({ heatmap: 'nobody' }), (e) => e instanceof RigDecodeError && e.code === 'BAD_VALUE' && e.path === 'heatmap');
+    assert.equal(metrics.json(), before, 'no error changed the figures');
+    if (typeof Symbol.dispose === 'symbol') {
+      metrics[Symbol.dispose]();
+      assert.equal(metrics.destroyed, true);
+    }
+    other.destroy();
+    decoder.destroy();
+    assert.throws(() => decoder.createMetrics(), SegmentFreedError);
+  });
+}
