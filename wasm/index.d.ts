@@ -324,6 +324,8 @@ export interface WorkerDecoder {
   readonly size: number;
   /** Decodes waiting or running in the workers. */
   readonly pending: number;
+  /** Decodes waiting or running in each worker, in worker order (how the load is spread). */
+  readonly pendingPerWorker: readonly number[];
   /** Decodes in the least busy worker. `transfer: true` hands an ArrayBuffer input (or a
    *  Uint8Array spanning its buffer) over instead of copying it. Rejects with RigDecodeError. */
   decode(input: SegmentInput, options?: { transfer?: boolean }): Promise<SegmentArrays>;

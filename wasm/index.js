@@ -3,7 +3,7 @@
 // `default` condition); Node.js gets node.js, and rigstream/inline is inline.js.
 //
 // The .wasm files and the worker are referenced with literal `new URL('./…', import.meta.url)`
-// patterns (load-url.js and below), which Vite, webpack 5 and Parcel follow with no configuration.
+// patterns (load-url.js and below), which Vite and webpack 5 follow with no configuration.
 // View lifetime of decoded data: core.js and docs/npm.md.
 import { entryPoints } from './entry.js';
 import { loadModule } from './load-url.js';

@@ -1,6 +1,6 @@
 // The .wasm of browsers and bundlers: fetched from next to this file. Each variant's URL is a
-// literal `new URL('./file.wasm', import.meta.url)`, the pattern Vite, webpack 5, Parcel and
-// Rollup's URL plugins recognise statically, so they emit both files and rewrite the URLs with
+// literal `new URL('./file.wasm', import.meta.url)`, the pattern Vite and webpack 5 recognise
+// statically (examples/ tests both), so they emit both files and rewrite the URLs with
 // no configuration.
 import { moduleLoader } from './load.js';
 import { wasmLoadError, looksLikeWasm } from './runtime.js';

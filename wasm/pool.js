@@ -99,6 +99,8 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
     size,
     /** Decodes waiting or running in the workers. */
     get pending() { return workers.reduce((n, w) => n + w.requests.size, 0); },
+    /** Decodes waiting or running in each worker, in worker order (how the load is spread). */
+    get pendingPerWorker() { return workers.map((w) => w.requests.size); },
     /**
      * Decodes one segment in the least busy worker; resolves to a SegmentArrays copy (one
      * transferred buffer). `transfer: true` hands the input's ArrayBuffer over instead of

@@ -80,6 +80,12 @@ test('a pool of 3 workers spreads decodes by pending bytes and returns what one 
     const results = segments.map(({ json }) => pool.decode(json));
     assert.equal(pool.pending, segments.length, 'every decode is pending until its worker replies');
     const decoded = await Promise.all(results);
+    // Six inputs of one size in flight at once: the least-loaded choice gives each worker two.
+    const same = segments[0].json;
+    const spread = Array.from({ length: 6 }, () => pool.decode(same));
+    assert.deepEqual(pool.pendingPerWorker, [2, 2, 2], 'equal inputs are spread evenly over the workers');
+    await Promise.all(spread);
+    assert.deepEqual(pool.pendingPerWorker, [0, 0, 0]);
     assert.equal(pool.pending, 0);
     decoded.forEach((result, k) => {
       const mine = local.decode(segments[k].json);
