@@ -189,3 +189,47 @@ TEST_CASE("metrics_json numbers are std::to_chars' shortest form", "[metrics]") 
   rigstream::append_json_number(special, -INFINITY);
   CHECK(special == "\"NaN\"\"-Infinity\"");
 }
+
+TEST_CASE("c_api metrics: teams, ball type and fixed heatmap bounds equal the C++ options", "[c_api][metrics]") {
+  Handles h;
+  CHECK(rs_metrics_set_team(nullptr, "a", 1, "b", 1) == RS_INVALID_ARGUMENT);
+  CHECK(rs_metrics_set_team(h.metrics, "", 0, "away", 4) == RS_INVALID_ARGUMENT);
+  CHECK(message_of(h.metrics).find("rig id is empty") != std::string::npos);
+  CHECK(rs_metrics_set_team(h.metrics, nullptr, 3, "away", 4) == RS_INVALID_ARGUMENT);
+  const std::string long_name(257, 'x');
+  CHECK(rs_metrics_set_team(h.metrics, "home-1", 6, long_name.data(), long_name.size()) == RS_INVALID_ARGUMENT);
+  CHECK(rs_metrics_set_ball_type(h.metrics, "", 0) == RS_INVALID_ARGUMENT);
+  CHECK(rs_metrics_set_heatmap_bounds(h.metrics, 1, 0, 0, INFINITY, 5) == RS_INVALID_ARGUMENT);
+  // Setting a rig twice replaces its entry; the last word wins.
+  REQUIRE(rs_metrics_set_team(h.metrics, "home-2", 6, "home", 4) == RS_OK);
+  REQUIRE(rs_metrics_set_team(h.metrics, "home-2", 6, "away", 4) == RS_OK);
+  REQUIRE(rs_metrics_set_ball_type(h.metrics, "humanoid", 8) == RS_OK);  // the players become balls
+  REQUIRE(rs_metrics_set_ball_type(h.metrics, "ball", 4) == RS_OK);      // and back
+  REQUIRE(rs_metrics_set_heatmap_bounds(h.metrics, 1, -1, -2, 6, 9) == RS_OK);
+  const std::string text = moving_segment(0, 59);
+  REQUIRE(rs_metrics_add(h.metrics, h.decode(text)) == RS_OK);
+  CHECK(rs_metrics_set_team(h.metrics, "home-1", 6, "x", 1) == RS_INVALID_ARGUMENT);
+  CHECK(message_of(h.metrics).find("before the first segment") != std::string::npos);
+
+  rigstream::MetricsOptions options;
+  options.teams = {{"home-2", "away"}};
+  options.heatmap_fixed_bounds = true;
+  options.heatmap_min_x = -1, options.heatmap_min_z = -2, options.heatmap_max_x = 6, options.heatmap_max_z = 9;
+  rigstream::MotionMetrics expected(options);
+  auto decoded = rigstream::SegmentDecoder().decode(reinterpret_cast<const uint8_t*>(text.data()), text.size());
+  REQUIRE(decoded.ok());
+  REQUIRE(expected.add(decoded.value()).code == rigstream::ErrorCode::ok);
+  const std::string got = json_of(h.metrics, "home-1");
+  CHECK(got == rigstream::metrics_json(expected, {expected.find_rig("home-1")}));
+  CHECK(got.find("\"id\":\"away\"") != std::string::npos);
+  CHECK(expected.heatmap(expected.find_rig("home-2")).outside > 0);  // home-2 runs past x = 6
+
+  // Back to the default bounds after a reset.
+  rs_metrics_reset(h.metrics);
+  REQUIRE(rs_metrics_set_heatmap_bounds(h.metrics, 0, 0, 0, 0, 0) == RS_OK);
+  REQUIRE(rs_metrics_add(h.metrics, h.segments.back()) == RS_OK);
+  options.heatmap_fixed_bounds = false;
+  rigstream::MotionMetrics unbounded(options);
+  REQUIRE(unbounded.add(decoded.value()).code == rigstream::ErrorCode::ok);
+  CHECK(json_of(h.metrics, "home-1") == rigstream::metrics_json(unbounded, {unbounded.find_rig("home-1")}));
+}

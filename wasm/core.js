@@ -201,7 +201,12 @@ class Core {
     const handle = this.x.rs_metrics_create();
     if (!handle) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot create a metrics object');
     try {
-      for (const [name, value] of Object.entries(options)) this.setMetricsOption(handle, name, value);
+      for (const [name, value] of Object.entries(options)) {
+        if (name === 'teams') this.setMetricsTeams(handle, value);
+        else if (name === 'ballType') this.setMetricsStrings(handle, 'ballType', [value]);
+        else if (name === 'heatmapBounds') this.setMetricsBounds(handle, value);
+        else this.setMetricsOption(handle, name, value);
+      }
     } catch (error) {
       this.x.rs_metrics_destroy(handle);
       throw error;
@@ -213,6 +218,43 @@ class Core {
     if (!Object.hasOwn(METRICS_OPTIONS, name)) throw invalidArgument(`unknown metrics option ${name}`);
     if (typeof value !== 'number') throw invalidArgument(`metrics option ${name} must be a number, got ${typeof value}`);
     const code = this.x.rs_metrics_set_option(handle, METRICS_OPTIONS[name], value);
+    if (code !== 0) throw this.metricsError(handle, code);
+  }
+
+  // teams: { rigId: team } (or [[rigId, team], ...]); "" puts a rig in no team.
+  setMetricsTeams(handle, teams) {
+    const entries = Array.isArray(teams) ? teams : teams !== null && typeof teams === 'object' ? Object.entries(teams) : null;
+    if (!entries) throw invalidArgument('metrics option teams must be an object { rigId: team } or [[rigId, team], ...]');
+    for (const entry of entries) {
+      if (!Array.isArray(entry) || entry.length !== 2 || typeof entry[0] !== 'string' || typeof entry[1] !== 'string') {
+        throw invalidArgument(`metrics option teams: every entry must be [rigId, team] strings, got ${JSON.stringify(entry)}`);
+      }
+      this.setMetricsStrings(handle, 'teams', entry);
+    }
+  }
+
+  // One call of rs_metrics_set_team (two strings) or rs_metrics_set_ball_type (one).
+  setMetricsStrings(handle, option, strings) {
+    if (strings.some((text) => typeof text !== 'string')) throw invalidArgument(`metrics option ${option} must be a string`);
+    const copies = [];
+    try {
+      for (const text of strings) copies.push(this.copyInString(text));
+      const [[a, aLength], [b, bLength] = []] = copies;
+      const code = option === 'teams' ? this.x.rs_metrics_set_team(handle, a, aLength, b, bLength) : this.x.rs_metrics_set_ball_type(handle, a, aLength);
+      if (code !== 0) throw this.metricsError(handle, code);
+    } finally {
+      if (!this.trapped) for (const [pointer] of copies) this.x.rs_free(pointer);
+    }
+  }
+
+  // heatmapBounds: [minX, minZ, maxX, maxZ] (a pitch), or null for the data's bounding box.
+  setMetricsBounds(handle, bounds) {
+    const fixed = bounds !== null;
+    if (fixed && !(Array.isArray(bounds) && bounds.length === 4 && bounds.every((v) => typeof v === 'number'))) {
+      throw invalidArgument('metrics option heatmapBounds must be [minX, minZ, maxX, maxZ] or null');
+    }
+    const [minX, minZ, maxX, maxZ] = fixed ? bounds : [0, 0, 0, 0];
+    const code = this.x.rs_metrics_set_heatmap_bounds(handle, fixed ? 1 : 0, minX, minZ, maxX, maxZ);
     if (code !== 0) throw this.metricsError(handle, code);
   }
 
@@ -569,7 +611,8 @@ class Decoder {
 
   /**
    * Motion metrics computed in this decoder's WASM instance from its segments (options: the
-   * names of METRICS_OPTIONS, numbers; checked as a whole by the first add()).
+   * names of METRICS_OPTIONS, numbers; `teams` { rigId: team }, `ballType`, `heatmapBounds`
+   * [minX, minZ, maxX, maxZ]; checked as a whole by the first add()).
    */
   createMetrics(options = {}) {
     const core = this.#live();

@@ -194,7 +194,14 @@ export interface Segment {
 }
 
 /** Numeric options of the motion metrics (docs/metrics.md, "Options and defaults"); omitted = default. */
-export type MotionMetricsOptions = Partial<Record<MetricsOptionName, number>>;
+export type MotionMetricsOptions = Partial<Record<MetricsOptionName, number>> & {
+  /** Explicit teams by rig id ("" = no team); others: the id's prefix before its last '-'. */
+  teams?: Record<string, string> | ReadonlyArray<readonly [string, string]>;
+  /** Rigs of this type are balls (default "ball"). */
+  ballType?: string;
+  /** Count heatmaps only inside [minX, maxX) x [minZ, maxZ) (a pitch); null: the data's bounding box. */
+  heatmapBounds?: readonly [number, number, number, number] | null;
+};
 
 /** Speed bands, slowest first. */
 export type SpeedBandName = 'walk' | 'jog' | 'run' | 'sprint';

@@ -216,6 +216,27 @@ void rs_metrics_destroy(rs_metrics* metrics);
  * was. */
 int32_t rs_metrics_set_option(rs_metrics* metrics, int32_t option, double value);
 
+/* Puts the rig `rig_id` (UTF-8, `id_length` bytes) in team `team` (`team_length` bytes; an empty
+ * team: in no team), overriding the default (the id's prefix before its last '-'). Setting the
+ * same rig again replaces its entry. Same rule as rs_metrics_set_option: only before the first
+ * rs_metrics_add or after rs_metrics_reset. Returns RS_OK, or RS_INVALID_ARGUMENT (NULL metrics,
+ * NULL string with a non-zero length, an empty rig id, ids or teams over 256 bytes, more than
+ * 4096 entries, frames already fed). */
+int32_t rs_metrics_set_team(rs_metrics* metrics, const char* rig_id, size_t id_length,
+                            const char* team, size_t team_length);
+
+/* Rigs whose `type` is `type` (UTF-8, `length` bytes, 1..256) are balls (default "ball"). Same
+ * rule and errors as rs_metrics_set_team. */
+int32_t rs_metrics_set_ball_type(rs_metrics* metrics, const char* type, size_t length);
+
+/* Heatmaps count only x in [min_x, max_x) and z in [min_z, max_z) (a pitch), with frames outside
+ * counted apart; `fixed` 0 returns to the default (the bounding box of the data, grown on demand)
+ * and ignores the bounds. The bounds must be finite with min < max and at most 2^20 cells of
+ * RS_METRICS_HEATMAP_CELL (checked by the next rs_metrics_add). Same rule and errors as
+ * rs_metrics_set_option. */
+int32_t rs_metrics_set_heatmap_bounds(rs_metrics* metrics, int32_t fixed, double min_x, double min_z,
+                                      double max_x, double max_z);
+
 /* Feeds a decoded segment's frames, in frame order (MotionMetrics::add): a rig's frames at or
  * before the last one fed for it are ignored, so overlapping segments never count twice.
  * Returns RS_OK, or, changing nothing: RS_INVALID_ARGUMENT (NULL metrics or segment, options

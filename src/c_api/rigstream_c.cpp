@@ -188,18 +188,102 @@ int32_t metrics_fail(rs_metrics* metrics, ErrorCode code, const std::string& pat
 
 // Options change only while nothing was fed: figures never mix two settings. The metrics are
 // rebuilt with the new options (MotionMetrics takes them at construction).
-int32_t set_metrics_option(rs_metrics* metrics, int32_t option, double value) {
-  double* slot = metrics_option(metrics->options, option);
-  if (!slot) return metrics_fail(metrics, ErrorCode::invalid_argument, "", "unknown metrics option " + std::to_string(option));
-  if (!std::isfinite(value)) return metrics_fail(metrics, ErrorCode::invalid_argument, "", "metrics options must be finite numbers");
+constexpr size_t kMaxMetricsName = 256;   // bytes of a rig id, team or ball type
+constexpr size_t kMaxTeamEntries = 4096;  // explicit team assignments
+
+// The rule of every metrics setter: options change only while nothing was fed. On success the
+// metrics are rebuilt with the changed options; on failure the options are as they were.
+template <typename Change>
+int32_t change_metrics_options(rs_metrics* metrics, Change&& change) {
   if (metrics->metrics.frames() > 0) {
     return metrics_fail(metrics, ErrorCode::invalid_argument, "",
                         "metrics options can change only before the first segment or after reset");
   }
-  *slot = value;
+  rigstream::MetricsOptions changed = metrics->options;
+  if (const char* problem = change(changed)) return metrics_fail(metrics, ErrorCode::invalid_argument, "", problem);
+  metrics->options = std::move(changed);
   metrics->metrics = rigstream::MotionMetrics(metrics->options);
   metrics->last_error = rigstream::Error{};
   return RS_OK;
+}
+
+// A host string of the metrics setters: NULL only with length 0, at most kMaxMetricsName bytes.
+const char* metrics_name(const char* text, size_t length, std::string& out) {
+  if (!text && length != 0) return "a string argument is NULL with a non-zero length";
+  if (length > kMaxMetricsName) return "rig ids, teams and types are at most 256 bytes";
+  out.assign(text ? text : "", length);
+  return nullptr;
+}
+
+int32_t set_metrics_team(rs_metrics* metrics, const char* id_text, size_t id_length,
+                         const char* team_text, size_t team_length) {
+  std::string id, team;
+  const char* problem = metrics_name(id_text, id_length, id);
+  if (!problem) problem = metrics_name(team_text, team_length, team);
+  if (!problem && id.empty()) problem = "rs_metrics_set_team: the rig id is empty";
+  if (problem) return metrics_fail(metrics, ErrorCode::invalid_argument, "", problem);
+  return change_metrics_options(metrics, [&](rigstream::MetricsOptions& o) -> const char* {
+    for (auto& entry : o.teams) {
+      if (entry.first == id) {
+        entry.second = team;
+        return nullptr;
+      }
+    }
+    if (o.teams.size() >= kMaxTeamEntries) return "more than 4096 team assignments";
+    o.teams.emplace_back(id, team);
+    return nullptr;
+  });
+}
+
+int32_t set_metrics_ball_type(rs_metrics* metrics, const char* text, size_t length) {
+  std::string type;
+  const char* problem = metrics_name(text, length, type);
+  if (!problem && type.empty()) problem = "rs_metrics_set_ball_type: the type is empty";
+  if (problem) return metrics_fail(metrics, ErrorCode::invalid_argument, "", problem);
+  return change_metrics_options(metrics, [&](rigstream::MetricsOptions& o) -> const char* {
+    o.ball_type = type;
+    return nullptr;
+  });
+}
+
+// The bounds themselves (min < max, cell count) are checked with the other options by add().
+int32_t set_metrics_heatmap_bounds(rs_metrics* metrics, bool fixed, double min_x, double min_z,
+                                   double max_x, double max_z) {
+  if (fixed && !(std::isfinite(min_x) && std::isfinite(min_z) && std::isfinite(max_x) && std::isfinite(max_z)))
+    return metrics_fail(metrics, ErrorCode::invalid_argument, "", "heatmap bounds must be finite numbers");
+  return change_metrics_options(metrics, [&](rigstream::MetricsOptions& o) -> const char* {
+    o.heatmap_fixed_bounds = fixed;
+    if (fixed) {
+      o.heatmap_min_x = min_x, o.heatmap_min_z = min_z;
+      o.heatmap_max_x = max_x, o.heatmap_max_z = max_z;
+    }
+    return nullptr;
+  });
+}
+
+int32_t set_metrics_option(rs_metrics* metrics, int32_t option, double value) {
+  if (!metrics_option(metrics->options, option))
+    return metrics_fail(metrics, ErrorCode::invalid_argument, "", "unknown metrics option " + std::to_string(option));
+  if (!std::isfinite(value)) return metrics_fail(metrics, ErrorCode::invalid_argument, "", "metrics options must be finite numbers");
+  return change_metrics_options(metrics, [&](rigstream::MetricsOptions& o) -> const char* {
+    *metrics_option(o, option) = value;
+    return nullptr;
+  });
+}
+
+// The setters allocate (strings, the rebuilt metrics): out of memory is an error, not a throw.
+template <typename Call>
+int32_t guard_metrics_setter(rs_metrics* metrics, Call&& call) {
+  if (!metrics) return RS_INVALID_ARGUMENT;
+#if defined(__cpp_exceptions)
+  try {
+    return call();
+  } catch (const std::bad_alloc&) {
+    return metrics_fail(metrics, ErrorCode::out_of_memory, "", "out of memory while setting an option");
+  }
+#else
+  return call();
+#endif
 }
 
 // A segment with no frame after the last one fed adds nothing: it came out of order or twice,
@@ -426,16 +510,23 @@ rs_metrics* rs_metrics_create(void) { return new (std::nothrow) rs_metrics{}; }
 void rs_metrics_destroy(rs_metrics* metrics) { delete metrics; }
 
 int32_t rs_metrics_set_option(rs_metrics* metrics, int32_t option, double value) {
-  if (!metrics) return RS_INVALID_ARGUMENT;
-#if defined(__cpp_exceptions)
-  try {
-    return set_metrics_option(metrics, option, value);
-  } catch (const std::bad_alloc&) {
-    return metrics_fail(metrics, ErrorCode::out_of_memory, "", "out of memory while setting an option");
-  }
-#else
-  return set_metrics_option(metrics, option, value);
-#endif
+  return guard_metrics_setter(metrics, [&] { return set_metrics_option(metrics, option, value); });
+}
+
+int32_t rs_metrics_set_team(rs_metrics* metrics, const char* rig_id, size_t id_length,
+                            const char* team, size_t team_length) {
+  return guard_metrics_setter(metrics, [&] { return set_metrics_team(metrics, rig_id, id_length, team, team_length); });
+}
+
+int32_t rs_metrics_set_ball_type(rs_metrics* metrics, const char* type, size_t length) {
+  return guard_metrics_setter(metrics, [&] { return set_metrics_ball_type(metrics, type, length); });
+}
+
+int32_t rs_metrics_set_heatmap_bounds(rs_metrics* metrics, int32_t fixed, double min_x, double min_z,
+                                      double max_x, double max_z) {
+  return guard_metrics_setter(metrics, [&] {
+    return set_metrics_heatmap_bounds(metrics, fixed != 0, min_x, min_z, max_x, max_z);
+  });
 }
 
 int32_t rs_metrics_add(rs_metrics* metrics, const rs_segment* segment) {

@@ -156,6 +156,8 @@ void rig_json(std::string& out, const MotionMetrics& m, const RigMetrics& r) {
   text(out, "type", r.type);
   out += ',', number(out, "distance", r.distance);
   out += ',', number(out, "topSpeed", r.top_speed);
+  out += ',', number(out, "speed", r.speed);
+  out += ',', number(out, "lastFrame", r.frames ? static_cast<double>(r.last_frame) : -1);
   out += ',', number(out, "sprints", r.sprints);
   out += ',', bands(out, "bands", r.band_distance);
   out += ',', bands(out, "bandSeconds", r.band_seconds);

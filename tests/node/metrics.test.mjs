@@ -83,6 +83,34 @@ for (const simd of [true, false]) {
     assert.throws(() => inverted.add(segment), SegmentFreedError);
   });
 
+  test(`${variant}: teams, ball type and heatmap bounds equal the CLI's --team, --ball-type, --heatmap-bounds`, async () => {
+    const decoder = await createDecoder({ simd });
+    const metrics = decoder.createMetrics({ teams: { 'home-2': 'subs', 'away-1': '' }, ballType: 'ball', heatmapBounds: [-20, -15, 20, 15] });
+    for (const file of files.slice(0, 3)) {
+      const segment = decoder.decode(readFileSync(file));
+      metrics.add(segment);
+      segment.free();
+    }
+    const expected = nativeMetrics(files.slice(0, 3), ['--team', 'home-2=subs', '--team', 'away-1=', '--ball-type', 'ball',
+      '--heatmap-bounds', '-20,-15,20,15', '--heatmap', 'home-2']);
+    assert.equal(metrics.json({ heatmap: 'home-2' }), expected);
+    const snap = metrics.snapshot({ heatmap: 'home-2' });
+    assert.ok(snap.teams.some((team) => team.id === 'subs'), 'the explicit team is listed');
+    assert.equal(snap.rigs.find((rig) => rig.id === 'away-1').team, null, 'an empty team is no team');
+    assert.deepEqual([snap.heatmap.min, snap.heatmap.nx, snap.heatmap.nz], [[-20, -15], 40, 30], 'fixed bounds are the grid');
+    // The players as balls: the type decides, not the id.
+    const asBalls = decoder.createMetrics({ ballType: 'humanoid' });
+    const segment = decoder.decode(readFileSync(files[0]));
+    asBalls.add(segment);
+    assert.equal(asBalls.json(), nativeMetrics(files.slice(0, 1), ['--ball-type', 'humanoid']));
+    assert.throws(() => decoder.createMetrics({ teams: 'home' }), /teams must be an object/);
+    assert.throws(() => decoder.createMetrics({ teams: [['a', 1]] }), /\[rigId, team\] strings/);
+    assert.throws(() => decoder.createMetrics({ ballType: '' }), (e) => e instanceof RigDecodeError && e.code === 'INVALID_ARGUMENT');
+    assert.throws(() => decoder.createMetrics({ heatmapBounds: [0, 0, 1] }), /heatmapBounds must be/);
+    assert.throws(() => decoder.createMetrics({ heatmapBounds: [0, 0, Infinity, 1] }), (e) => e instanceof RigDecodeError && /finite/.test(e.message));
+    decoder.destroy();
+  });
+
   test(`${variant}: out of order, freed, foreign and non-segments give clear errors and change nothing`, async () => {
     const decoder = await createDecoder({ simd });
     const other = await createDecoder({ simd });

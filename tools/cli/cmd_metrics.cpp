@@ -28,7 +28,11 @@ std::string usage() {
              "  --cell M                 heatmap cell size in metres (default 1)\n"
              "  --smoothing S            speed smoothing window in seconds (default 0.5)\n"
              "  --team ID=TEAM           put rig ID in TEAM (repeatable; default: the id's prefix\n"
-             "                           before its last '-')\n") +
+             "                           before its last '-')\n"
+             "  --ball-type TYPE         rigs of this type are balls (default ball)\n"
+             "  --heatmap-bounds X0,Z0,X1,Z1\n"
+             "                           count heatmaps only in [X0,X1) x [Z0,Z1) (a pitch; default:\n"
+             "                           the bounding box of the data)\n") +
          tools::kDecodeOptionsUsage;
 }
 
@@ -39,6 +43,22 @@ struct Args {
   std::string heatmap;
   bool help = false;
 };
+
+// "X0,Z0,X1,Z1" into fixed heatmap bounds; false unless four numbers with X0 < X1, Z0 < Z1.
+bool parse_bounds(const std::string& text, MetricsOptions& options) {
+  double v[4];
+  size_t start = 0;
+  for (int i = 0; i < 4; ++i) {
+    const size_t comma = i < 3 ? text.find(',', start) : text.size();
+    if (comma == std::string::npos || !tools::parse_double(text.substr(start, comma - start), v[i])) return false;
+    start = comma + 1;
+  }
+  if (!(v[0] < v[2] && v[1] < v[3])) return false;
+  options.heatmap_fixed_bounds = true;
+  options.heatmap_min_x = v[0], options.heatmap_min_z = v[1];
+  options.heatmap_max_x = v[2], options.heatmap_max_z = v[3];
+  return true;
+}
 
 // Consumes one metrics option; false if the cursor is at none of them.
 bool take_metrics_option(tools::ArgCursor& args, Args& out, std::string& problem) {
@@ -53,6 +73,16 @@ bool take_metrics_option(tools::ArgCursor& args, Args& out, std::string& problem
     if (problem.empty() && (!tools::parse_double(value, number) || number <= 0))
       problem = std::string(cell ? "--cell" : "--smoothing") + " needs a positive number, got '" + value + "'";
     (cell ? out.metrics.heatmap_cell : out.metrics.smoothing_seconds) = number;
+    return true;
+  }
+  if (args.take_value("--ball-type", value, problem)) {
+    if (problem.empty() && value.empty()) problem = "--ball-type needs a type";
+    out.metrics.ball_type = value;
+    return true;
+  }
+  if (args.take_value("--heatmap-bounds", value, problem)) {
+    if (problem.empty() && !parse_bounds(value, out.metrics))
+      problem = "--heatmap-bounds needs X0,Z0,X1,Z1 (four numbers, X0 < X1, Z0 < Z1), got '" + value + "'";
     return true;
   }
   if (!args.take_value("--team", value, problem)) return false;
