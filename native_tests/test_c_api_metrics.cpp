@@ -233,3 +233,46 @@ TEST_CASE("c_api metrics: teams, ball type and fixed heatmap bounds equal the C+
   REQUIRE(unbounded.add(decoded.value()).code == rigstream::ErrorCode::ok);
   CHECK(json_of(h.metrics, "home-1") == rigstream::metrics_json(unbounded, {unbounded.find_rig("home-1")}));
 }
+
+TEST_CASE("c_api metrics: the speed trace of one add equals the speed after each frame fed alone", "[c_api][metrics]") {
+  Handles h;
+  double first = -1;
+  size_t count = 99;
+  CHECK(rs_metrics_speed_trace(h.metrics, "home-1", 6, &first, &count) == nullptr);  // nothing fed
+  CHECK(count == 0);
+  CHECK(rs_metrics_speed_trace(nullptr, "home-1", 6, &first, &count) == nullptr);
+  CHECK(rs_metrics_speed_trace(h.metrics, nullptr, 3, &first, &count) == nullptr);
+  CHECK(rs_metrics_speed_trace(h.metrics, "home-1", 6, nullptr, &count) == nullptr);
+  REQUIRE(rs_metrics_add(h.metrics, h.decode(moving_segment(0, 29))) == RS_OK);
+  REQUIRE(rs_metrics_add(h.metrics, h.decode(moving_segment(30, 89))) == RS_OK);
+  CHECK(rs_metrics_speed_trace(h.metrics, "nobody", 6, &first, &count) == nullptr);
+
+  // The same frames fed one at a time: the speed after frame f is the trace's value at f.
+  rigstream::MotionMetrics single;
+  rigstream::SegmentDecoder decoder;
+  for (const char* id : {"home-1", "home-2", "ball"}) {
+    const double* trace = rs_metrics_speed_trace(h.metrics, id, std::strlen(id), &first, &count);
+    REQUIRE(trace != nullptr);
+    CHECK(first == 30);
+    CHECK(count == 60);
+  }
+  for (int64_t f = 0; f < 90; ++f) {
+    const std::string text = moving_segment(f, f);
+    auto decoded = decoder.decode(reinterpret_cast<const uint8_t*>(text.data()), text.size());
+    REQUIRE(decoded.ok());
+    REQUIRE(single.add(decoded.value()).code == rigstream::ErrorCode::ok);
+    if (f < 30) continue;
+    for (const char* id : {"home-1", "home-2", "ball"}) {
+      const double* trace = rs_metrics_speed_trace(h.metrics, id, std::strlen(id), &first, &count);
+      CHECK(trace[f - 30] == single.rig(static_cast<size_t>(single.find_rig(id))).speed);
+    }
+  }
+  // A track's first sample has no speed yet: NaN, not 0.
+  rs_metrics_reset(h.metrics);
+  REQUIRE(rs_metrics_add(h.metrics, h.segments.front()) == RS_OK);
+  const double* trace = rs_metrics_speed_trace(h.metrics, "home-1", 6, &first, &count);
+  REQUIRE(trace != nullptr);
+  CHECK(std::isnan(trace[0]));
+  CHECK(trace[1] > 0);
+  CHECK(first == 0);
+}

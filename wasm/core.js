@@ -67,7 +67,7 @@ class Core {
     this.live = new Set();
     this.metrics = new Set();  // MotionMetrics objects, destroyed with the decoder
     this.handle = this.x.rs_decoder_create();
-    this.scratch = this.x.rs_alloc(8);  // out-pointer and length slots
+    this.scratch = this.x.rs_alloc(16);  // out slots: a pointer at +0, a length at +4, a double at +8
     if (!this.handle || !this.scratch) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot create a decoder');
     this.configure(options);
   }
@@ -263,6 +263,21 @@ class Core {
     const path = this.string(this.x.rs_metrics_last_error_path(handle, this.scratch + 4));
     const message = this.string(this.x.rs_metrics_last_error_message(handle, this.scratch + 4));
     return new RigDecodeError(name, path, message);
+  }
+
+  // rs_metrics_speed_trace, copied out at once: the view lives only until the next add().
+  speedTrace(handle, rigId) {
+    this.checkUsable();
+    const [pointer, size] = this.copyInString(rigId);
+    try {
+      const speeds = this.x.rs_metrics_speed_trace(handle, pointer, size, this.scratch + 8, this.scratch + 4) >>> 0;
+      const count = new Uint32Array(this.memory.buffer, this.scratch + 4, 1)[0];
+      if (!speeds || !count) return null;
+      const firstFrame = new Float64Array(this.memory.buffer, this.scratch + 8, 1)[0];
+      return { firstFrame, speeds: new Float64Array(this.memory.buffer, speeds, count).slice() };
+    } finally {
+      if (!this.trapped) this.x.rs_free(pointer);
+    }
   }
 
   // The JSON text of rs_metrics_json; the heatmap rig's id is copied in (a few bytes).
@@ -510,6 +525,17 @@ class MotionMetrics {
   /** The figures as an object (JSON.parse of json()); { heatmap: rigId } adds that rig's heatmap. */
   snapshot(options) {
     return JSON.parse(this.json(options));
+  }
+
+  /**
+   * The smoothed speed of `rigId` at each of its frames in the last add(): { firstFrame, speeds }
+   * (a Float64Array copy, NaN where the rig had no accepted sample), or null when the rig was not
+   * in that segment. A chart of speed per frame, from the same formula as every other figure.
+   */
+  speedTrace(rigId) {
+    const core = this.#live();
+    if (typeof rigId !== 'string') throw invalidArgument(`speedTrace() takes a rig id (string), got ${typeof rigId}`);
+    return core.speedTrace(this.#handle, rigId);
   }
 
   /** Forgets every frame and rig (options stay). */

@@ -214,6 +214,10 @@ export interface RigMotion {
   readonly type: string;
   readonly distance: number;
   readonly topSpeed: number;
+  /** Smoothed speed at lastFrame. */
+  readonly speed: number;
+  /** The rig's last accepted frame; -1 before any. */
+  readonly lastFrame: number;
   readonly sprints: number;
   /** Distance per speed band. */
   readonly bands: Readonly<Record<SpeedBandName, number>>;
@@ -287,6 +291,9 @@ export interface MotionMetrics {
   snapshot(options?: MotionSnapshotOptions): MotionSnapshot;
   /** The same as JSON text, byte for byte what the native `rigstream metrics` prints. */
   json(options?: MotionSnapshotOptions): string;
+  /** The smoothed speed of a rig at each of its frames in the last add() (NaN where it had no
+   *  accepted sample), copied; null when the rig was not in that segment. */
+  speedTrace(rigId: string): { firstFrame: number; speeds: Float64Array } | null;
   /** Forgets every frame and rig (options stay). */
   reset(): void;
   /** Frees the C++ object; later calls throw SegmentFreedError. Idempotent. */

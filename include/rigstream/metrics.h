@@ -8,8 +8,8 @@
 // positions), so a C ABI can wrap a MotionMetrics next to the decoded segments it already holds.
 //
 // Everything is on the ground plane: x and z of each rig's `loc` (y is up, metres).
-// No exceptions; memory is allocated when a rig is first seen and when a heatmap grows, never
-// per frame otherwise.
+// No exceptions; memory is allocated when a rig is first seen, when a heatmap grows and when a
+// segment holds more rig-frames than any before (the speed trace), never per frame otherwise.
 #pragma once
 
 #include <cstddef>
@@ -102,6 +102,15 @@ struct HeatmapView {
   uint32_t at(uint32_t i, uint32_t j) const { return frames[j * stride + i]; }
 };
 
+// The smoothed speed of one rig at every frame of the last add(): speeds[k] is frame
+// first_frame + k, NaN where the rig had no accepted sample (absent, a glitch, a frame fed
+// before, or the first sample of a track). Empty for a rig not in the last segment.
+struct SpeedTraceView {
+  int64_t first_frame = 0;
+  size_t count = 0;
+  const double* speeds = nullptr;
+};
+
 class MotionMetrics {
  public:
   explicit MotionMetrics(MetricsOptions options = {});
@@ -132,6 +141,9 @@ class MotionMetrics {
   const TeamMetrics& team(size_t index) const;  // empty when index >= team_count()
   // Valid until the next add() or reset(); empty for an unknown index or heatmaps off.
   HeatmapView heatmap(size_t rig_index) const;
+  // Valid until the next add() or reset(); empty for an unknown index or a rig not in the last
+  // segment. Lets a chart show speed per frame without a second speed formula.
+  SpeedTraceView speed_trace(size_t rig_index) const;
 
   struct Impl;
 

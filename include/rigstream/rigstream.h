@@ -257,6 +257,14 @@ void rs_metrics_reset(rs_metrics* metrics);
 const char* rs_metrics_json(rs_metrics* metrics, const char* heatmap_rig, size_t rig_length,
                             size_t* length);
 
+/* The smoothed speed (m/s, doubles) of rig `rig_id` (UTF-8, `id_length` bytes) at each of its
+ * frames in the last rs_metrics_add: *count values from frame *first_frame, NaN where it had no
+ * accepted sample (MotionMetrics::speed_trace). Valid until the next rs_metrics_add or
+ * rs_metrics_reset. NULL with *count 0 for a NULL metrics or string, or a rig not in the last
+ * segment (no error: a rig may simply be absent). first_frame and count must not be NULL. */
+const double* rs_metrics_speed_trace(const rs_metrics* metrics, const char* rig_id, size_t id_length,
+                                     double* first_frame, size_t* count);
+
 /* The status of the last rs_metrics_set_option, rs_metrics_add or rs_metrics_json (RS_OK after a
  * success); RS_INVALID_ARGUMENT for a NULL metrics. */
 int32_t rs_metrics_last_error_code(const rs_metrics* metrics);

@@ -568,6 +568,29 @@ const char* rs_metrics_json(rs_metrics* metrics, const char* heatmap_rig, size_t
 #endif
 }
 
+const double* rs_metrics_speed_trace(const rs_metrics* metrics, const char* rig_id, size_t id_length,
+                                     double* first_frame, size_t* count) {
+  if (!first_frame || !count) return nullptr;
+  *first_frame = 0;
+  *count = 0;
+  if (!metrics || (!rig_id && id_length != 0)) return nullptr;
+#if defined(__cpp_exceptions)
+  try {
+#endif
+    const long index = metrics->metrics.find_rig(std::string(rig_id ? rig_id : "", id_length));
+    if (index < 0) return nullptr;
+    const rigstream::SpeedTraceView trace = metrics->metrics.speed_trace(static_cast<size_t>(index));
+    if (!trace.count) return nullptr;
+    *first_frame = static_cast<double>(trace.first_frame);
+    *count = trace.count;
+    return trace.speeds;
+#if defined(__cpp_exceptions)
+  } catch (const std::bad_alloc&) {  // the id's std::string
+    return nullptr;
+  }
+#endif
+}
+
 int32_t rs_metrics_last_error_code(const rs_metrics* metrics) {
   return metrics ? code_of(metrics->last_error.code) : RS_INVALID_ARGUMENT;
 }

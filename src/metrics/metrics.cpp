@@ -1,6 +1,7 @@
 // rigstream::MotionMetrics (rigstream/metrics.h): the frame loop over decoded segments, rig and
 // team registration, and the per-frame team and ball figures. The per-rig track is track.cpp.
 #include <algorithm>
+#include <limits>
 #include <cmath>
 
 #include "metrics_internal.h"
@@ -108,6 +109,15 @@ long MotionMetrics::find_rig(const std::string& id) const {
 HeatmapView MotionMetrics::heatmap(size_t rig_index) const {
   if (rig_index >= impl_->rigs.size()) return HeatmapView{};
   return impl_->rigs[rig_index].grid.view(impl_->options);
+}
+
+SpeedTraceView MotionMetrics::speed_trace(size_t rig_index) const {
+  const Impl& m = *impl_;
+  for (size_t i = 0; i < m.segment_rigs.size(); ++i) {
+    if (m.segment_rigs[i] == rig_index)
+      return SpeedTraceView{m.trace_first[i], m.trace_offset[i + 1] - m.trace_offset[i], m.trace.data() + m.trace_offset[i]};
+  }
+  return SpeedTraceView{};
 }
 
 void MotionMetrics::reset() {
@@ -237,6 +247,18 @@ void ball_figures(MotionMetrics::Impl& m) {
   }
 }
 
+// Room for every rig-frame of the segment (check_segment bounded each rig's frames by its loc
+// floats, which the segment already holds), NaN until a frame is accepted.
+void start_trace(MotionMetrics::Impl& m, const Segment& segment) {
+  m.trace_offset.assign(1, 0);
+  m.trace_first.clear();
+  for (const Rig& rig : segment.rigs) {
+    m.trace_first.push_back(rig.startFrame);
+    m.trace_offset.push_back(m.trace_offset.back() + static_cast<size_t>(rig.frame_count()));
+  }
+  m.trace.assign(m.trace_offset.back(), std::numeric_limits<double>::quiet_NaN());
+}
+
 void finish_frame(MotionMetrics::Impl& m, int64_t frame) {
   m.current_frame = frame;
   ++m.frames;
@@ -259,13 +281,17 @@ Error MotionMetrics::add(const Segment& segment) {
   if (Error e = start(m, segment.fps); e.code != ErrorCode::ok) return e;
   m.segment_rigs.clear();
   for (const Rig& rig : segment.rigs) m.segment_rigs.push_back(register_rig(m, rig));
+  start_trace(m, segment);
   for (int64_t frame = segment.startFrame;; ++frame) {
     for (size_t i = 0; i < segment.rigs.size(); ++i) {
       const Rig& rig = segment.rigs[i];
       if (frame < rig.startFrame || frame > rig.endFrame) continue;
       const float* loc = segment.data(rig.field(Field::loc)) +
                          3 * (static_cast<uint64_t>(frame) - static_cast<uint64_t>(rig.startFrame));
-      metrics::feed_sample(m.options, m.derived, m.rigs[m.segment_rigs[i]], frame, loc[0], loc[2]);
+      RigState& state = m.rigs[m.segment_rigs[i]];
+      metrics::feed_sample(m.options, m.derived, state, frame, loc[0], loc[2]);
+      if (state.figures.frames > 0 && state.figures.last_frame == frame && state.ring.newest().speed_valid)
+        m.trace[m.trace_offset[i] + static_cast<size_t>(static_cast<uint64_t>(frame) - static_cast<uint64_t>(rig.startFrame))] = state.figures.speed;
     }
     if (m.frames == 0 || frame > m.current_frame) finish_frame(m, frame);
     if (frame == segment.endFrame) break;  // not `<=`: endFrame may be INT64_MAX

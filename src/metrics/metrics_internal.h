@@ -116,7 +116,13 @@ struct MotionMetrics::Impl {
   // Rig indices sorted by id: per-frame figures visit rigs in this order, so that sums and tie
   // breaks do not depend on the order rigs first appeared in (which depends on segmentation).
   std::vector<size_t> by_id;
-  std::vector<size_t> segment_rigs;  // scratch: the metrics rig of each segment rig
+  std::vector<size_t> segment_rigs;  // the metrics rig of each rig of the last segment
+  // Smoothed speed per frame of each rig of the last segment, over the rig's own frames (so at
+  // most two thirds of the size of the segment's loc floats): rig i's run starts at
+  // trace_offset[i], frame segment.rigs[i].startFrame, and ends at trace_offset[i + 1].
+  std::vector<double> trace;
+  std::vector<size_t> trace_offset;
+  std::vector<int64_t> trace_first;
   std::vector<size_t> present;       // scratch: rigs accepted at the current frame
 };
 

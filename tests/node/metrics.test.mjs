@@ -111,6 +111,26 @@ for (const simd of [true, false]) {
     decoder.destroy();
   });
 
+  test(`${variant}: speedTrace() gives the speed at every frame, the last equal to the JSON's`, async () => {
+    const decoder = await createDecoder({ simd });
+    const metrics = decoder.createMetrics();
+    assert.equal(metrics.speedTrace('home-2'), null, 'nothing fed yet');
+    for (const file of files.slice(0, 2)) {
+      const segment = decoder.decode(readFileSync(file));
+      metrics.add(segment);
+      segment.free();
+    }
+    const trace = metrics.speedTrace('home-2');
+    assert.equal(trace.firstFrame, 30);
+    assert.equal(trace.speeds.length, 30);
+    const rig = metrics.snapshot().rigs.find((r) => r.id === 'home-2');
+    assert.equal(trace.speeds[29], rig.speed);
+    assert.ok(trace.speeds.every((v) => v >= 0 && v < 12), 'plausible speeds');
+    assert.equal(metrics.speedTrace('nobody'), null);
+    assert.throws(() => metrics.speedTrace(7), /rig id/);
+    decoder.destroy();
+  });
+
   test(`${variant}: out of order, freed, foreign and non-segments give clear errors and change nothing`, async () => {
     const decoder = await createDecoder({ simd });
     const other = await createDecoder({ simd });
