@@ -35,8 +35,9 @@ test('"rigstream" resolves through the exports map to dist/, with types for each
   }
   assert.equal(pkg.exports['./three'].default, './web/three/index.js');
   assert.deepEqual(pkg.dependencies, undefined, 'no run-time dependency');
-  assert.deepEqual(Object.keys(pkg.peerDependencies).sort(), ['@types/three', 'three'], 'three (for ./three) is the app\'s own');
+  assert.deepEqual(Object.keys(pkg.peerDependencies).sort(), ['@types/three', 'three', 'uplot'], 'three (./three) and uplot (./dashboard) are the app\'s own');
   assert.equal(pkg.peerDependenciesMeta.three.optional, true, 'the decoder alone needs no three');
+  assert.equal(pkg.peerDependenciesMeta.uplot.optional, true, 'only the dashboard needs uplot');
   const require = createRequire(import.meta.url);
   assert.throws(() => require.resolve('rigstream/dist/runtime.js'), /not exported|ERR_PACKAGE_PATH_NOT_EXPORTED/i);
 });

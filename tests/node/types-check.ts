@@ -10,6 +10,20 @@ import * as inline from 'rigstream/inline';
 import type { WorkerRequest, WorkerReply } from 'rigstream/worker';
 import { RigLoader, RigLoadError, RigPlayer, SegmentTimeline, parseManifest, toAnimationClip } from 'rigstream/three';
 import type { PlainSegment, PlayerState, DecoderLimits, RigLoadErrorCode } from 'rigstream/three';
+import { RigDashboard } from 'rigstream/dashboard';
+import type { DashboardState, RigDashboardOptions } from 'rigstream/dashboard';
+
+async function dashboard(element: HTMLElement, decoder: Decoder): Promise<number> {
+  const options: RigDashboardOptions = { decoder, pitch: { length: 100 }, viewerUrl: null, metrics: { teams: { 'home-1': 'subs' }, heatmapBounds: [-60, -40, 60, 40] } };
+  const board = new RigDashboard(element, options);
+  await board.load('/match/manifest.json');
+  board.select('home-7', true);
+  board.setHeatmap('home');
+  const state: DashboardState = board.state();
+  board.dispose();
+  return state.rigs.reduce((sum, rig) => sum + rig.highSpeedDistance + (rig.team ?? '').length, state.frame) + state.teams.length;
+}
+void dashboard;
 
 async function use(bytes: Uint8Array, text: string): Promise<number> {
   const options: DecoderOptions = { simd: simdSupported(), limits: { maxRigs: 30, maxJsonDepth: 16 }, strictVersion: true };

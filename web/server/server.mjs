@@ -50,6 +50,7 @@ export function createRigServer(options) {
     { prefix: '/web/', dir: path.join(root, 'web'), kind: 'app' },
     { prefix: '/dist/', dir: path.join(root, 'dist'), kind: 'package' },
     { prefix: '/node_modules/three/', dir: path.join(root, 'node_modules', 'three'), kind: 'app' },
+    { prefix: '/node_modules/uplot/', dir: path.join(root, 'node_modules', 'uplot'), kind: 'app' },  // the dashboard's charts
     { prefix: '/examples/data/', dir: path.resolve(options.dataDir ?? path.join(root, 'examples', 'data')), kind: 'data' },
   ];
   const folder = options.folder ? { urlPath: '/dir/', ready: async () => true, ...options.folder } : null;
@@ -87,8 +88,9 @@ export function createRigServer(options) {
     if (pathname === '/' && folder && !url.searchParams.has('src')) return redirect(res, `/?${withSrc(url.searchParams, `${folder.urlPath}manifest.json`)}`);
     if (pathname === '/' || pathname === '/index.html') return serveFile(req, res, path.join(root, 'web', 'viewer', 'index.html'), mounts[0], '/');
     if (pathname === '/live') return redirect(res, '/?src=/examples/data/live/manifest.json');
+    if (pathname === '/dashboard' || pathname === '/dashboard/') return serveFile(req, res, path.join(root, 'web', 'dashboard', 'index.html'), mounts[0], '/dashboard');
     if (pathname === '/events') return sse.open(req, res, url.searchParams.get('path'));
-    if (pathname === '/sources.json') return sendJson(res, await listSources(mounts[3].dir, folder));
+    if (pathname === '/sources.json') return sendJson(res, await listSources(mounts.find((m) => m.kind === 'data').dir, folder));
     const normal = path.posix.normalize(pathname);
     const mount = mounts.find((m) => normal.startsWith(m.prefix));
     if (!mount || hasDotSegment(normal)) return notFound(res);
@@ -255,7 +257,8 @@ function send(res, status, type, text) {
 export function bareSpecifierMap(root) {
   // Defaults for a checkout whose package.json has no "exports" yet; "exports" entries override.
   const map = new Map([['three', '/node_modules/three/build/three.module.js'], ['rigstream/three', '/web/three/index.js'],
-    ['rigstream', '/dist/index.js'], ['rigstream/worker', '/dist/worker.js']]);
+    ['rigstream', '/dist/index.js'], ['rigstream/worker', '/dist/worker.js'],
+    ['uplot', '/node_modules/uplot/dist/uPlot.esm.js']]);
   let pkg = {};
   try { pkg = JSON.parse(fs.readFileSync(path.join(root, 'package.json'), 'utf8')); } catch { /* no package.json: no rigstream entries */ }
   const exportsField = pkg.exports ?? {};

@@ -3,6 +3,7 @@
 // that no rig type is silently dropped. Each model exposes the same small interface:
 //   object (THREE.Object3D to add to a scene), setPose(pose), jointPositions(), dispose().
 import * as THREE from 'three';
+import { idGroup, groupColor, numberShade } from './colors.js';
 import {
   HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINTS, HUMANOID_JOINT_COUNT,
   OFFSET_JOINTS, DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig, isBallRig, offsetJointPosition,
@@ -37,16 +38,9 @@ const tmpV = new THREE.Vector3();
 /** A stable colour per rig id: ids that differ only by a trailing number ("home-3", "home-7")
  *  share a hue (a team), the number varies the lightness a little. */
 export function colorForId(id) {
-  const m = /^(.*?)[-_ ]?(\d*)$/.exec(String(id));
-  const group = m[1] || String(id);
-  let h = 2166136261;
-  for (let i = 0; i < group.length; i++) h = Math.imul(h ^ group.charCodeAt(i), 16777619);
-  const n = m[2] ? Number(m[2]) % 5 : 0;
-  const base = new THREE.Color(TEAM_COLORS[(h >>> 0) % TEAM_COLORS.length]);
-  return base.offsetHSL(0, 0, 0.03 * (n - 2));
+  const { group, number } = idGroup(id);
+  return new THREE.Color(groupColor(group)).offsetHSL(0, 0, 0.03 * numberShade(number));
 }
-// Kit colours that stand out on a green pitch and from each other.
-const TEAM_COLORS = [0xd62828, 0x1d4ed8, 0xf4c430, 0xf2f2f2, 0xf77f00, 0x7b2cbf, 0x00a6c8, 0x2b2d42];
 
 /**
  * A humanoid rig: `bones` (20 THREE.Bone in seed order, named after the joints), a `skeleton`, a
