@@ -175,6 +175,9 @@ TEST_CASE("metrics_json numbers are std::to_chars' shortest form", "[metrics]") 
     if (std::isfinite(random_bits)) values.push_back(random_bits);
     values.push_back(unit(rng) * std::pow(10.0, static_cast<int>(rng() % 40) - 20));
     values.push_back(std::round(unit(rng) * 1e6));  // counts and whole seconds
+    // Short decimals (2.5, 0.0375, 123.456): the shortest form has far fewer than 15 digits.
+    values.push_back(static_cast<double>(rng() % 1000000) / std::pow(10.0, static_cast<int>(rng() % 12)));
+    values.push_back(std::nextafter(values.back(), 1e300));  // and their neighbours, 16-17 digits
   }
   for (double v : values) {
     char expected[64];
@@ -275,4 +278,48 @@ TEST_CASE("c_api metrics: the speed trace of one add equals the speed after each
   CHECK(std::isnan(trace[0]));
   CHECK(trace[1] > 0);
   CHECK(first == 0);
+}
+
+TEST_CASE("c_api metrics: figures as numbers equal the C++ figures, names as strings", "[c_api][metrics]") {
+  Handles h;
+  CHECK(rs_metrics_rig_figures(nullptr, nullptr, 0) == 0);
+  CHECK(rs_metrics_rig_figures(h.metrics, nullptr, 0) == 0);
+  CHECK(std::string(rs_metrics_name(h.metrics, 0, 0, nullptr)).empty());
+  const std::string text = moving_segment(0, 44);
+  REQUIRE(rs_metrics_add(h.metrics, h.decode(text)) == RS_OK);
+  rigstream::MotionMetrics expected;
+  auto decoded = rigstream::SegmentDecoder().decode(reinterpret_cast<const uint8_t*>(text.data()), text.size());
+  REQUIRE(decoded.ok());
+  REQUIRE(expected.add(decoded.value()).code == rigstream::ErrorCode::ok);
+
+  const size_t rigs = rs_metrics_rig_figures(h.metrics, nullptr, 0);
+  REQUIRE(rigs == 3);
+  std::vector<double> table(rigs * RS_METRICS_RIG_FIGURE_COUNT + 5, -123);
+  CHECK(rs_metrics_rig_figures(h.metrics, table.data(), RS_METRICS_RIG_FIGURE_COUNT + 1) == 3);  // one row fits
+  CHECK(table[RS_METRICS_RIG_FIGURE_COUNT] == -123);  // nothing written past it
+  CHECK(rs_metrics_rig_figures(h.metrics, table.data(), table.size()) == 3);
+  for (size_t i = 0; i < rigs; ++i) {
+    const rigstream::RigMetrics& r = expected.rig(i);
+    const double* row = table.data() + i * RS_METRICS_RIG_FIGURE_COUNT;
+    size_t length = 0;
+    CHECK(std::string(rs_metrics_name(h.metrics, i, 0, &length)) == r.id);
+    CHECK(length == r.id.size());
+    CHECK(std::string(rs_metrics_name(h.metrics, i, 1, nullptr)) == r.type);
+    CHECK(std::string(rs_metrics_name(h.metrics, i, 2, nullptr)) == r.team);
+    CHECK(row[0] == r.distance);
+    CHECK(row[1] == r.speed);
+    CHECK(row[2] == r.top_speed);
+    CHECK(row[7] == r.band_distance[3]);
+    CHECK(row[12] == static_cast<double>(r.last_frame));
+    CHECK(row[16] == static_cast<double>(r.nearest_rig));
+  }
+  CHECK(std::string(rs_metrics_name(h.metrics, 3, 0, nullptr)).empty());
+  CHECK(std::string(rs_metrics_name(h.metrics, 0, 4, nullptr)).empty());
+  REQUIRE(rs_metrics_team_figures(h.metrics, nullptr, 0) == 1);
+  std::vector<double> teams(RS_METRICS_TEAM_FIGURE_COUNT);
+  CHECK(rs_metrics_team_figures(h.metrics, teams.data(), teams.size()) == 1);
+  CHECK(std::string(rs_metrics_name(h.metrics, 0, 3, nullptr)) == "home");
+  CHECK(teams[1] == expected.team(0).centroid[0]);
+  CHECK(teams[3] == expected.team(0).width);
+  CHECK(teams[8] == expected.team(0).average_mean_distance);
 }

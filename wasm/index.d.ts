@@ -2,13 +2,14 @@
 // Hand-written, except constants.d.ts, which the C++ core's generator prints; checked by
 // `tsc --noEmit --strict` in tools/test-js.sh for a consumer with the DOM lib and one with only
 // @types/node (so nothing here may need the DOM lib).
-import type { ErrorCodeName, MetricsOptionName } from './constants.js';
+import type { ErrorCodeName, MetricsOptionName, RIG_FIGURES, TEAM_FIGURES } from './constants.js';
 
 export type { ErrorCodeName, MetricsOptionName };
 export {
   ERROR_CODES, LIMIT_NAMES, DEFAULT_LIMITS, FIELD_NAMES,
   HUMANOID_JOINTS, HUMANOID_PARENTS, HUMANOID_JOINT_COUNT, HUMANOID_REST_ROTATIONS,
   DEFAULT_BONE_LENGTHS, DEFAULT_OFFSETS, OFFSET_JOINTS, OFFSET_FRAME_JOINTS, OFFSET_BASE_JOINTS,
+  RIG_FIGURES, TEAM_FIGURES,
 } from './constants.js';
 
 declare global {
@@ -207,6 +208,16 @@ export type MotionMetricsOptions = Partial<Record<MetricsOptionName, number>> & 
 export type SpeedBandName = 'walk' | 'jog' | 'run' | 'sprint';
 
 /** Running figures of one rig (metres, m/s, seconds). */
+/** A rig's row of metrics.figures(): the columns of RIG_FIGURES. */
+export type RigFigures = { readonly id: string; readonly team: string | null; readonly type: string } &
+  { readonly [K in (typeof RIG_FIGURES)[number]]: number };
+/** A team's row of metrics.figures(): the columns of TEAM_FIGURES. */
+export type TeamFigures = { readonly id: string } & { readonly [K in (typeof TEAM_FIGURES)[number]]: number };
+export interface MotionFigures {
+  readonly rigs: RigFigures[];
+  readonly teams: TeamFigures[];
+}
+
 export interface RigMotion {
   readonly id: string;
   /** null for balls and rigs in no team. */
@@ -291,6 +302,9 @@ export interface MotionMetrics {
   snapshot(options?: MotionSnapshotOptions): MotionSnapshot;
   /** The same as JSON text, byte for byte what the native `rigstream metrics` prints. */
   json(options?: MotionSnapshotOptions): string;
+  /** The figures as numbers without JSON (about 20 times cheaper than snapshot(), for a table
+   *  refreshed after every segment): the same doubles, bands by name. */
+  figures(): MotionFigures;
   /** The smoothed speed of a rig at each of its frames in the last add() (NaN where it had no
    *  accepted sample), copied; null when the rig was not in that segment. */
   speedTrace(rigId: string): { firstFrame: number; speeds: Float64Array } | null;

@@ -101,4 +101,42 @@
   X(10, possession_radius, possessionRadius, POSSESSION_RADIUS) /* metres */                      \
   X(11, heatmap_cell, heatmapCell, HEATMAP_CELL)               /* metres */
 
+/* The numeric figures of one rig as rs_metrics_rig_figures writes them, a row per rig:
+ * X(index, value, jsName) — `value` an expression of `const rigstream::RigMetrics& r` and
+ * `double fps`, the key of the npm package's metrics.figures() rows (the names of the metrics
+ * JSON; the four bands by band name). Figures a rig does not have are -1 (lastFrame before any
+ * sample, nearestRig of a player or of a ball with no player) or 0. */
+#define RIGSTREAM_METRICS_RIG_FIGURES(X)                                                          \
+  X(0, r.distance, distance)                                                                      \
+  X(1, r.speed, speed)                                                                            \
+  X(2, r.top_speed, topSpeed)                                                                     \
+  X(3, r.sprints, sprints)                                                                        \
+  X(4, r.band_distance[0], walk)                                                                  \
+  X(5, r.band_distance[1], jog)                                                                   \
+  X(6, r.band_distance[2], run)                                                                   \
+  X(7, r.band_distance[3], sprint)                                                                \
+  X(8, r.accelerations, accelerations)                                                            \
+  X(9, r.decelerations, decelerations)                                                            \
+  X(10, static_cast<double>(r.frames) / fps, seconds)                                             \
+  X(11, static_cast<double>(r.glitches), glitches)                                                \
+  X(12, r.frames ? static_cast<double>(r.last_frame) : -1.0, lastFrame)                           \
+  X(13, r.x, x)                                                                                   \
+  X(14, r.z, z)                                                                                   \
+  X(15, r.possession_seconds, possessionSeconds)                                                  \
+  X(16, static_cast<double>(r.nearest_rig), nearestRig)                                           \
+  X(17, r.nearest_rig < 0 ? 0.0 : r.nearest_distance, nearestDistance)
+
+/* The numeric figures of one team as rs_metrics_team_figures writes them: X(index, value,
+ * jsName), `value` an expression of `const rigstream::TeamMetrics& t`. */
+#define RIGSTREAM_METRICS_TEAM_FIGURES(X) \
+  X(0, t.players, players)                \
+  X(1, t.centroid[0], centroidX)          \
+  X(2, t.centroid[1], centroidZ)          \
+  X(3, t.width, width)                    \
+  X(4, t.depth, depth)                    \
+  X(5, t.mean_distance, meanDistance)     \
+  X(6, t.average_width, averageWidth)     \
+  X(7, t.average_depth, averageDepth)     \
+  X(8, t.average_mean_distance, averageMeanDistance)
+
 #endif /* RIGSTREAM_CODES_H */

@@ -80,6 +80,13 @@ enum { RIGSTREAM_LIMITS(RS_X_LIMIT_) };
 enum { RIGSTREAM_METRICS_OPTIONS(RS_X_METRICS_OPTION_) };
 #undef RS_X_METRICS_OPTION_
 
+/* How many doubles a rig row of rs_metrics_rig_figures, a team row of rs_metrics_team_figures,
+ * holds (codes.h lists them). */
+#define RS_X_COUNT_(index, value, js_name) +1
+enum { RS_METRICS_RIG_FIGURE_COUNT = 0 RIGSTREAM_METRICS_RIG_FIGURES(RS_X_COUNT_),
+       RS_METRICS_TEAM_FIGURE_COUNT = 0 RIGSTREAM_METRICS_TEAM_FIGURES(RS_X_COUNT_) };
+#undef RS_X_COUNT_
+
 /* ---- library ----------------------------------------------------------------------------- */
 
 /* RS_ABI_VERSION of the compiled library (lets a host check that glue and module match). */
@@ -264,6 +271,22 @@ const char* rs_metrics_json(rs_metrics* metrics, const char* heatmap_rig, size_t
  * segment (no error: a rig may simply be absent). first_frame and count must not be NULL. */
 const double* rs_metrics_speed_trace(const rs_metrics* metrics, const char* rig_id, size_t id_length,
                                      double* first_frame, size_t* count);
+
+/* The figures of every rig (in order of first appearance) as numbers, without JSON: row i of
+ * RS_METRICS_RIG_FIGURE_COUNT doubles at out[i * RS_METRICS_RIG_FIGURE_COUNT], the figures of
+ * RIGSTREAM_METRICS_RIG_FIGURES (codes.h), the same doubles rs_metrics_json prints. Writes the
+ * rows that fit in `capacity` doubles and returns the number of rigs (call with capacity 0 to
+ * size the buffer). 0 for a NULL metrics; `out` may be NULL only with capacity 0. */
+size_t rs_metrics_rig_figures(const rs_metrics* metrics, double* out, size_t capacity);
+
+/* The same for teams (RS_METRICS_TEAM_FIGURE_COUNT doubles a row, RIGSTREAM_METRICS_TEAM_FIGURES). */
+size_t rs_metrics_team_figures(const rs_metrics* metrics, double* out, size_t capacity);
+
+/* Rig `index`'s id, type or team ("" for none) — `which` 0, 1, 2 — or team `index`'s id
+ * (`which` 3), as pointer + *length (length may be NULL); valid until the next rs_metrics_add,
+ * rs_metrics_reset or destruction. "" for a NULL metrics, an index out of range or another
+ * `which`. */
+const char* rs_metrics_name(const rs_metrics* metrics, size_t index, int32_t which, size_t* length);
 
 /* The status of the last rs_metrics_set_option, rs_metrics_add or rs_metrics_json (RS_OK after a
  * success); RS_INVALID_ARGUMENT for a NULL metrics. */

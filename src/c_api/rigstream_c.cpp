@@ -6,6 +6,7 @@
 // no exceptions, and its limits keep allocations far below what the heap can grow to.
 #include "rigstream/rigstream.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -589,6 +590,48 @@ const double* rs_metrics_speed_trace(const rs_metrics* metrics, const char* rig_
     return nullptr;
   }
 #endif
+}
+
+size_t rs_metrics_rig_figures(const rs_metrics* metrics, double* out, size_t capacity) {
+  if (!metrics) return 0;
+  const rigstream::MotionMetrics& m = metrics->metrics;
+  const double fps = m.fps() > 0 ? m.fps() : 1;
+  const size_t rows = out ? std::min(m.rig_count(), capacity / RS_METRICS_RIG_FIGURE_COUNT) : 0;
+  for (size_t i = 0; i < rows; ++i) {
+    const rigstream::RigMetrics& r = m.rig(i);
+    double* row = out + i * RS_METRICS_RIG_FIGURE_COUNT;
+#define RS_X_FIGURE(index, value, js_name) row[index] = static_cast<double>(value);
+    RIGSTREAM_METRICS_RIG_FIGURES(RS_X_FIGURE)
+#undef RS_X_FIGURE
+  }
+  return m.rig_count();
+}
+
+size_t rs_metrics_team_figures(const rs_metrics* metrics, double* out, size_t capacity) {
+  if (!metrics) return 0;
+  const rigstream::MotionMetrics& m = metrics->metrics;
+  const size_t rows = out ? std::min(m.team_count(), capacity / RS_METRICS_TEAM_FIGURE_COUNT) : 0;
+  for (size_t i = 0; i < rows; ++i) {
+    const rigstream::TeamMetrics& t = m.team(i);
+    double* row = out + i * RS_METRICS_TEAM_FIGURE_COUNT;
+#define RS_X_FIGURE(index, value, js_name) row[index] = static_cast<double>(value);
+    RIGSTREAM_METRICS_TEAM_FIGURES(RS_X_FIGURE)
+#undef RS_X_FIGURE
+  }
+  return m.team_count();
+}
+
+const char* rs_metrics_name(const rs_metrics* metrics, size_t index, int32_t which, size_t* length) {
+  if (!metrics) return empty_string(length);
+  const rigstream::MotionMetrics& m = metrics->metrics;
+  const std::string* text = nullptr;
+  if (which >= 0 && which <= 2 && index < m.rig_count()) {
+    const rigstream::RigMetrics& r = m.rig(index);
+    text = which == 0 ? &r.id : which == 1 ? &r.type : &r.team;
+  } else if (which == 3 && index < m.team_count()) {
+    text = &m.team(index).id;
+  }
+  return text ? string_out(*text, length) : empty_string(length);
 }
 
 int32_t rs_metrics_last_error_code(const rs_metrics* metrics) {

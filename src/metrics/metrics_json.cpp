@@ -1,5 +1,6 @@
 // metrics_json() (rigstream/metrics.h): the JSON report of `rigstream metrics` and of the C ABI's
 // rs_metrics_json, written here once so both print the same bytes.
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,18 +12,24 @@ namespace {
 
 // The shortest significand (as digits, no point) and decimal exponent of a finite, non-zero
 // |value| that parse back to it: the correctly rounded p-digit form for the smallest p that
-// round-trips, which is the digit string std::to_chars picks.
+// round-trips, which is the digit string std::to_chars picks. A double has more than 15
+// significant digits, so when some p <= 15 round-trips, the 15-digit rounding is that form
+// followed by zeros: one try at 15 digits (zeros stripped) stands for p = 1..15, then 16, 17.
+// Subnormals have fewer significant bits: there every p is tried.
 void shortest_digits(double value, std::string& digits, int& exponent) {
   char text[40];
-  for (int precision = 0; precision < 17; ++precision) {
+  int precision = value < DBL_MIN ? 0 : 14;  // digits after the point of %e (15 significant)
+  for (; precision < 16; ++precision) {
     std::snprintf(text, sizeof text, "%.*e", precision, value);
     if (std::strtod(text, nullptr) == value) break;
   }
+  if (precision == 16) std::snprintf(text, sizeof text, "%.*e", precision, value);
   digits.clear();
   const char* c = text;
   for (; *c != 'e'; ++c) {
     if (*c >= '0' && *c <= '9') digits += *c;
   }
+  while (digits.size() > 1 && digits.back() == '0') digits.pop_back();
   exponent = std::atoi(c + 1);
 }
 

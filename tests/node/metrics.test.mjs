@@ -111,6 +111,33 @@ for (const simd of [true, false]) {
     decoder.destroy();
   });
 
+  test(`${variant}: figures() gives the snapshot's numbers without JSON`, async () => {
+    const decoder = await createDecoder({ simd });
+    const metrics = decoder.createMetrics();
+    assert.deepEqual(metrics.figures(), { rigs: [], teams: [] });
+    for (const file of files.slice(0, 3)) {
+      const segment = decoder.decode(readFileSync(file));
+      metrics.add(segment);
+      segment.free();
+      const { rigs, teams } = metrics.figures();
+      const snap = metrics.snapshot();
+      assert.equal(rigs.length, snap.rigs.length);
+      snap.rigs.forEach((r, i) => {
+        const f = rigs[i];
+        assert.deepEqual([f.id, f.team, f.type], [r.id, r.team, r.type]);
+        assert.deepEqual([f.distance, f.speed, f.topSpeed, f.sprints, f.walk, f.jog, f.run, f.sprint, f.accelerations, f.decelerations, f.seconds, f.glitches, f.lastFrame],
+          [r.distance, r.speed, r.topSpeed, r.sprints, r.bands.walk, r.bands.jog, r.bands.run, r.bands.sprint, r.accelerations, r.decelerations, r.seconds, r.glitches, r.lastFrame], r.id);
+        if (r.type === 'ball') assert.equal(rigs[f.nearestRig]?.id ?? null, r.nearest);
+        else assert.equal(f.possessionSeconds, r.possessionSeconds);
+      });
+      assert.deepEqual(teams.map((t) => [t.id, t.players, t.centroidX, t.centroidZ, t.width, t.depth, t.meanDistance, t.averageWidth]),
+        snap.teams.map((t) => [t.id, t.players, t.centroid[0], t.centroid[1], t.width, t.depth, t.meanDistance, t.average.width]));
+    }
+    metrics.reset();
+    assert.deepEqual(metrics.figures(), { rigs: [], teams: [] });
+    decoder.destroy();
+  });
+
   test(`${variant}: speedTrace() gives the speed at every frame, the last equal to the JSON's`, async () => {
     const decoder = await createDecoder({ simd });
     const metrics = decoder.createMetrics();

@@ -45,10 +45,13 @@ constexpr int kFieldIndices[] = {RIGSTREAM_FIELDS(RIGSTREAM_X_INDEX)};
 constexpr int kStringIndices[] = {RIGSTREAM_RIG_STRINGS(RIGSTREAM_X_INDEX)};
 constexpr int kNumIndices[] = {RIGSTREAM_RIG_NUMS(RIGSTREAM_X_INDEX)};
 constexpr int kMetricsOptionIndices[] = {RIGSTREAM_METRICS_OPTIONS(RIGSTREAM_X_INDEX)};
+constexpr int kRigFigureIndices[] = {RIGSTREAM_METRICS_RIG_FIGURES(RIGSTREAM_X_INDEX)};
+constexpr int kTeamFigureIndices[] = {RIGSTREAM_METRICS_TEAM_FIGURES(RIGSTREAM_X_INDEX)};
 #undef RIGSTREAM_X_INDEX
 static_assert(numbered_in_order(kErrorValues) && numbered_in_order(kLimitIndices) &&
                   numbered_in_order(kFieldIndices) && numbered_in_order(kStringIndices) &&
-                  numbered_in_order(kNumIndices) && numbered_in_order(kMetricsOptionIndices),
+                  numbered_in_order(kNumIndices) && numbered_in_order(kMetricsOptionIndices) &&
+                  numbered_in_order(kRigFigureIndices) && numbered_in_order(kTeamFigureIndices),
               "codes.h lists must number their entries 0, 1, 2, ...");
 
 // JavaScript numbers are exact up to 2^53: every default must be.
@@ -203,6 +206,26 @@ Strings wasm_exports() {
   return names;
 }
 
+Strings rig_figure_names() {
+#define RIGSTREAM_X_NAME(index, value, js_name) #js_name,
+  return {RIGSTREAM_METRICS_RIG_FIGURES(RIGSTREAM_X_NAME)};
+#undef RIGSTREAM_X_NAME
+}
+
+Strings team_figure_names() {
+#define RIGSTREAM_X_NAME(index, value, js_name) #js_name,
+  return {RIGSTREAM_METRICS_TEAM_FIGURES(RIGSTREAM_X_NAME)};
+#undef RIGSTREAM_X_NAME
+}
+
+// A row reader for the figures tables, written out as an arrow function with an object literal
+// (every row then has one hidden class, and no code is made at run time: CSP-safe).
+std::string row_reader(const Strings& names, const std::string& name_keys) {
+  std::string body = "(table, at, names) => ({ " + name_keys;
+  for (size_t c = 0; c < names.size(); ++c) body += ", " + names[c] + ": table[at + " + std::to_string(c) + "]";
+  return body + " })";
+}
+
 Strings metrics_option_names() {
 #define RIGSTREAM_X_NAME(index, member, js_name, upper) #js_name,
   return {RIGSTREAM_METRICS_OPTIONS(RIGSTREAM_X_NAME)};
@@ -269,6 +292,18 @@ void add_codes(std::vector<JsConstant>& out) {
                  frozen_array(quoted_all(options)), readonly_tuple(options)});
   out.push_back({"DEFAULT_METRICS_OPTIONS", "Each metrics option's default (rigstream::MetricsOptions{}).",
                  frozen_object(options, metrics_option_defaults()), record_of("MetricsOptionName")});
+  out.push_back({"RIG_FIGURES", "The columns of a rig row of rs_metrics_rig_figures (metrics.figures()).",
+                 frozen_array(quoted_all(rig_figure_names())), readonly_tuple(rig_figure_names())});
+  out.push_back({"TEAM_FIGURES", "The columns of a team row of rs_metrics_team_figures.",
+                 frozen_array(quoted_all(team_figure_names())), readonly_tuple(team_figure_names())});
+  out.push_back({"RIG_FIGURE_ROW", "A rig row of rs_metrics_rig_figures at table[at...] as an object, names {id, team, type} first.",
+                 row_reader(rig_figure_names(), "id: names.id, team: names.team, type: names.type"),
+                 "(table: Float64Array, at: number, names: { id: string; team: string | null; type: string }) => "
+                 "{ id: string; team: string | null; type: string } & { [K in (typeof RIG_FIGURES)[number]]: number }"});
+  out.push_back({"TEAM_FIGURE_ROW", "A team row of rs_metrics_team_figures at table[at...] as an object.",
+                 row_reader(team_figure_names(), "id: names.id"),
+                 "(table: Float64Array, at: number, names: { id: string }) => "
+                 "{ id: string } & { [K in (typeof TEAM_FIGURES)[number]]: number }"});
 }
 
 void add_build(std::vector<JsConstant>& out) {

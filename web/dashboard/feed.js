@@ -297,7 +297,7 @@ export class MatchFeed extends EventTarget {
       if (trace) for (let f = 0; f < frames; f++) speed[f] = trace.speeds[rig.startFrame + f - trace.firstFrame] ?? NaN;
       rigs.set(rig.id, { start: rig.startFrame, end: rig.startFrame + frames - 1, xz, speed });
     }
-    const figures = this.metrics.snapshot();
+    const figures = this.metrics.figures();   // numbers, no JSON: this runs after every segment
     for (const r of figures.rigs) {
       if (!this.rigInfo.has(r.id)) {
         this.rigInfo.set(r.id, { id: r.id, type: r.type, team: r.team, index: this.rigIds.length });
@@ -308,14 +308,13 @@ export class MatchFeed extends EventTarget {
     const rigTable = new Float64Array(this.rigIds.length * RIG_COLUMNS.length).fill(-1);
     for (const r of figures.rigs) {
       const row = this.rigInfo.get(r.id).index * RIG_COLUMNS.length;
-      const values = { ...r, highSpeedDistance: r.bands.run + r.bands.sprint };
+      const values = { ...r, highSpeedDistance: r.run + r.sprint };
       RIG_COLUMNS.forEach((name, c) => { rigTable[row + c] = values[name]; });
     }
     const teamTable = new Float64Array(this.teamIds.length * TEAM_COLUMNS.length);
     for (const t of figures.teams) {
       const row = this.teamIds.indexOf(t.id) * TEAM_COLUMNS.length;
-      const values = { ...t, centroidX: t.centroid[0], centroidZ: t.centroid[1] };
-      TEAM_COLUMNS.forEach((name, c) => { teamTable[row + c] = values[name]; });
+      TEAM_COLUMNS.forEach((name, c) => { teamTable[row + c] = t[name]; });
     }
     this.segments.push({ startFrame: segment.startFrame, endFrame: segment.endFrame, rigs,
       rigTable, rigCount: this.rigIds.length, teamTable, teamCount: this.teamIds.length });
