@@ -5,6 +5,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
+import { Worker } from 'node:worker_threads';
 import { createDecoder, RigDecodeError, SegmentFreedError } from 'rigstream';
 import { runCli, tempDir } from './helpers.mjs';
 
@@ -186,3 +187,22 @@ for (const simd of [true, false]) {
     assert.throws(() => decoder.createMetrics(), SegmentFreedError);
   });
 }
+
+test('metrics run in a worker thread too: figures posted back equal the CLI over the same segments', async () => {
+  const worker = new Worker(new URL('./workers/metrics-thread.mjs', import.meta.url), { workerData: { simd: true, options: { smoothingSeconds: 1 } } });
+  const reply = () => new Promise((resolve, reject) => { worker.once('message', resolve); worker.once('error', reject); });
+  try {
+    worker.postMessage(files.slice(0, 2));
+    let got = await reply();
+    assert.equal(got.json, nativeMetrics(files.slice(0, 2), ['--smoothing', '1']));
+    worker.postMessage(files.slice(2, 4));   // incremental across messages
+    got = await reply();
+    const text = nativeMetrics(files.slice(0, 4), ['--smoothing', '1']);
+    assert.equal(got.json, text);
+    const expected = JSON.parse(text);
+    assert.deepEqual(got.figures.rigs.map((r) => [r.id, r.distance, r.topSpeed]), expected.rigs.map((r) => [r.id, r.distance, r.topSpeed]));
+    worker.postMessage(null);
+  } finally {
+    await worker.terminate();
+  }
+});
