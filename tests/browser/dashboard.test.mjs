@@ -118,6 +118,14 @@ test('recorded: selection drives the chart, the 3D link and the heatmap (equal t
   const team = await page.evaluate(() => { const h = window.rigstreamDashboard.dashboard.feed.heatmap('home'); return h.seconds.reduce((a, b) => a + b, 0); });
   const homePlayers = metricsCli(files).rigs.filter((r) => r.team === 'home');
   assert.ok(Math.abs(team - homePlayers.reduce((a, r) => a + r.seconds, 0)) < 1e-6, 'team heatmap holds every home second');
+  // The link opens the viewer following that player; the viewer links back to the dashboard.
+  const viewer = await browser.newPage({ viewport: { width: 800, height: 500 } });
+  await viewer.goto(new URL(`${href}&quality=low`, srv.base).href);
+  await viewer.waitForFunction(() => window.rigstreamViewer && window.rigstreamViewer.ready);
+  await viewer.evaluate(() => window.rigstreamViewer.ready);
+  assert.equal(await viewer.$eval('#camera-mode', (s) => s.value), 'home-7', 'the viewer follows the selected player');
+  assert.equal(await viewer.getAttribute('#dashboard-link', 'href'), `/dashboard?src=${encodeURIComponent('/examples/data/match/manifest.json')}`);
+  await viewer.close();
   // Playing moves the playhead; the figures follow.
   await page.evaluate(() => window.rigstreamDashboard.dashboard.play());
   await page.waitForFunction(() => window.rigstreamDashboard.state().figuresFrame >= 11 * 30 - 1, null, { timeout: 20000 });

@@ -143,6 +143,8 @@ function addRigToList(id, model) {
   option.value = id;
   option.textContent = `follow ${info.name || id}`;
   $('camera-mode').appendChild(option);
+  // ?follow=ID (the dashboard's "follow in 3D" link): follow that rig once it appears.
+  if (params.get('follow') === id && !followedFromUrl) { followedFromUrl = true; $('camera-mode').value = id; setCameraMode(id); }
   const div = document.createElement('div');
   div.className = 'rig-label';
   div.textContent = info.name || id;
@@ -164,6 +166,7 @@ function removeRig(id) {
 }
 
 let cameraMode = 'orbit';
+let followedFromUrl = false;
 const lastFollow = new THREE.Vector3();
 function setCameraMode(mode) {
   cameraMode = mode;
@@ -327,6 +330,7 @@ fillSourceMenu();
 // --- the public API (docs/player.md); extra helpers are for tests and dashboards.
 const src = params.get('src') || DEFAULT_SRC;
 $('source').textContent = src;
+$('dashboard-link').href = `/dashboard?src=${encodeURIComponent(src)}`;
 const api = {
   ready: null,
   seek: (frame) => player.seek(Number(frame)).then(() => { uiDirty = true; }),
