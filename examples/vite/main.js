@@ -1,9 +1,12 @@
-// A rigstream starting point: decode a segment on the main thread and in a worker pool, then play
-// a segment stream with the three.js player. The page reports what it found in #status (and in
+// A rigstream starting point: decode a segment on the main thread and in a worker pool, play a
+// segment stream with the three.js player, and show the same stream in the 2D dashboard. The page reports what it found in #status (and in
 // window.exampleResult, which tests/examples/run.mjs reads).
 import * as THREE from 'three';
 import { createDecoder, createWorkerDecoder } from 'rigstream';
 import { RigPlayer } from 'rigstream/three';
+import { RigDashboard } from 'rigstream/dashboard';
+import 'rigstream/dashboard.css';
+import 'uplot/dist/uPlot.min.css';
 
 const SEGMENT_URL = 'data/segment.json';    // one segment (rigstream simulate writes seg-*.json)
 const MANIFEST_URL = 'data/manifest.json';  // a stream of segments
@@ -105,6 +108,20 @@ async function playStream(view) {
   return { startFrame, endFrame, states, render: { calls, triangles } };
 }
 
+// The dashboard component in a corner of the page: loads the whole stream, then shows the figures
+// of the whole match (the playhead at the last frame).
+async function showDashboard() {
+  const board = new RigDashboard(document.querySelector('#dashboard'), { autoplay: false, viewerUrl: null });
+  await board.load(MANIFEST_URL);
+  await new Promise((resolve) => {
+    if (board.state().complete) resolve();
+    else board.feed.addEventListener('ended', resolve, { once: true });
+  });
+  board.seek(board.state().endFrame);
+  const { rigs, figuresFrame } = board.state();
+  return { figuresFrame, rigs: rigs.map(({ id, distance, topSpeed, sprints }) => ({ id, distance, topSpeed, sprints })) };
+}
+
 // Runs each step on its own so one failure does not hide the others.
 async function step(results, name, run, describe) {
   try {
@@ -124,6 +141,7 @@ async function main() {
   await step(results, 'decode', () => decodeOnMainThread(bytes), (s) => `${frames(s)} (${s.variant} module)`);
   await step(results, 'workers', () => decodeInWorkers(bytes), (s) => `${frames(s)} (2 workers)`);
   await step(results, 'player', () => playStream(createScene()), (p) => `playing frames ${p.startFrame}-${p.endFrame}`);
+  await step(results, 'dashboard', showDashboard, (d) => `${d.rigs.length} rigs, figures up to frame ${d.figuresFrame}`);
   const failed = Object.entries(results).filter(([, r]) => r.error).map(([name, r]) => `${name}: ${r.error}`);
   if (failed.length) window.exampleError = failed.join('; ');
   window.exampleResult = results;

@@ -28,7 +28,7 @@ const started = Date.now();
 // Where each app expects its data (it fetches data/segment.json and data/manifest.json next to
 // its page) and which pages to open: a folder served by the static server, or the dev server.
 const EXAMPLES = [
-  { name: 'vite', data: 'public/data', pages: [{ label: 'vite build', serve: 'dist' }, { label: 'vite dev', dev: true }] },
+  { name: 'vite', data: 'public/data', dashboard: true, pages: [{ label: 'vite build', serve: 'dist' }, { label: 'vite dev', dev: true }] },
   { name: 'webpack', data: 'data', pages: [{ label: 'webpack', serve: '.' }] },
   { name: 'esbuild', data: 'data', pages: [{ label: 'esbuild', serve: '.' }] },
   { name: 'importmap', data: 'data', pages: [{ label: 'importmap', serve: '.' }] },
@@ -105,8 +105,10 @@ async function lintPackage() {
   const linted = await check('package: publint --strict', () => mustRun(bin('publint'), ['--strict'], { cwd: root }));
   const suggestions = linted ? tail(linted.output).filter((line) => !/^(Running publint|Packing files|Linting|All good)/.test(line)) : [];
   for (const line of suggestions) console.log(`       ${line}`);
+  // The dashboard's stylesheet is an export without types by nature (CSS): not a module to type.
   await check('package: attw --pack . --profile esm-only',
-    () => mustRun(bin('attw'), ['--pack', '.', '--profile', 'esm-only', '--format', 'ascii', '--no-emoji', '--no-color'], { cwd: root }));
+    () => mustRun(bin('attw'), ['--pack', '.', '--profile', 'esm-only', '--exclude-entrypoints', 'dashboard.css',
+      '--format', 'ascii', '--no-emoji', '--no-color'], { cwd: root }));
 }
 
 async function packPackage() {
@@ -145,7 +147,9 @@ async function makeData() {
     fs.copyFileSync(path.join(dir, manifest.segments[1].uri), path.join(dir, 'segment.json'));
     const first = manifest.segments[0].startFrame, last = manifest.segments.at(-1).endFrame;
     // The frames the apps pose: the stream's first, middle and last (examples/*/main.js).
-    return { dir, frames: [first, Math.round((first + last) / 2), last], native: nativeSummary(cli, path.join(dir, 'segment.json')) };
+    const metrics = await mustRun(cli, ['metrics', path.join(dir, 'manifest.json')]);
+    return { dir, frames: [first, Math.round((first + last) / 2), last], native: nativeSummary(cli, path.join(dir, 'segment.json')),
+      metrics: JSON.parse(metrics.stdout) };
   });
 }
 
@@ -198,9 +202,10 @@ async function testExample(example, context) {
   if (!await check(`${example.name}: npm install`, () => npmInstall(dest))) return;
   copyData(context.data, path.join(dest, example.data));  // before the build: Vite copies public/
   if (manifest.scripts?.build && !await check(`${example.name}: npm run build`, () => mustRun('npm', ['run', 'build'], { cwd: dest }))) return;
+  const appContext = { ...context, dashboard: !!example.dashboard };
   for (const page of example.pages) {
-    if (page.dev) await testDevServer(page.label, dest, context);
-    else await testServed(page.label, path.join(dest, page.serve), context);
+    if (page.dev) await testDevServer(page.label, dest, appContext);
+    else await testServed(page.label, path.join(dest, page.serve), appContext);
   }
 }
 
@@ -277,6 +282,20 @@ async function checkReport(label, report, context) {
     if (wrong.length) throw new CheckFailure('the result differs', wrong);
   });
   await checkPlayer(label, report, context);
+  if (context.dashboard) await checkDashboard(label, report, context);
+}
+
+// The dashboard's figures at the last frame are those of `rigstream metrics` over the stream.
+async function checkDashboard(label, report, context) {
+  await check(`${label}: dashboard figures equal rigstream metrics`, () => {
+    const shown = stepResult(report, 'dashboard');
+    const expected = context.data.metrics;
+    const row = (r) => `${r.id} ${r.distance} ${r.topSpeed} ${r.sprints}`;
+    const want = expected.rigs.map(row).sort(), got = shown.rigs.map(row).sort();
+    const wrong = want.filter((line, i) => line !== got[i]);
+    if (got.length !== want.length || wrong.length) throw new CheckFailure('figures differ', [`want ${want.slice(0, 3).join('; ')}`, `got  ${got.slice(0, 3).join('; ')}`]);
+    if (shown.figuresFrame !== context.data.frames[2]) throw new CheckFailure(`figures up to frame ${shown.figuresFrame}, not the last (${context.data.frames[2]})`);
+  });
 }
 
 async function checkPlayer(label, report, context) {
