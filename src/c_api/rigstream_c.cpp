@@ -287,6 +287,15 @@ int32_t guard_metrics_setter(rs_metrics* metrics, Call&& call) {
 #endif
 }
 
+// The rows of a figures table that fit in `capacity` doubles (none when `out` is NULL), each
+// filled by fill(i, row); returns how many rows there are in all.
+template <typename Fill>
+size_t write_rows(size_t count, size_t columns, double* out, size_t capacity, Fill&& fill) {
+  const size_t rows = out ? std::min(count, capacity / columns) : 0;
+  for (size_t i = 0; i < rows; ++i) fill(i, out + i * columns);
+  return count;
+}
+
 // A segment with no frame after the last one fed adds nothing: it came out of order or twice,
 // which a host wants to hear about rather than have silently ignored.
 int32_t add_segment(rs_metrics* metrics, const rigstream::Segment& segment) {
@@ -596,29 +605,23 @@ size_t rs_metrics_rig_figures(const rs_metrics* metrics, double* out, size_t cap
   if (!metrics) return 0;
   const rigstream::MotionMetrics& m = metrics->metrics;
   const double fps = m.fps() > 0 ? m.fps() : 1;
-  const size_t rows = out ? std::min(m.rig_count(), capacity / RS_METRICS_RIG_FIGURE_COUNT) : 0;
-  for (size_t i = 0; i < rows; ++i) {
+  return write_rows(m.rig_count(), RS_METRICS_RIG_FIGURE_COUNT, out, capacity, [&](size_t i, double* row) {
     const rigstream::RigMetrics& r = m.rig(i);
-    double* row = out + i * RS_METRICS_RIG_FIGURE_COUNT;
 #define RS_X_FIGURE(index, value, js_name) row[index] = static_cast<double>(value);
     RIGSTREAM_METRICS_RIG_FIGURES(RS_X_FIGURE)
 #undef RS_X_FIGURE
-  }
-  return m.rig_count();
+  });
 }
 
 size_t rs_metrics_team_figures(const rs_metrics* metrics, double* out, size_t capacity) {
   if (!metrics) return 0;
   const rigstream::MotionMetrics& m = metrics->metrics;
-  const size_t rows = out ? std::min(m.team_count(), capacity / RS_METRICS_TEAM_FIGURE_COUNT) : 0;
-  for (size_t i = 0; i < rows; ++i) {
+  return write_rows(m.team_count(), RS_METRICS_TEAM_FIGURE_COUNT, out, capacity, [&](size_t i, double* row) {
     const rigstream::TeamMetrics& t = m.team(i);
-    double* row = out + i * RS_METRICS_TEAM_FIGURE_COUNT;
 #define RS_X_FIGURE(index, value, js_name) row[index] = static_cast<double>(value);
     RIGSTREAM_METRICS_TEAM_FIGURES(RS_X_FIGURE)
 #undef RS_X_FIGURE
-  }
-  return m.team_count();
+  });
 }
 
 const char* rs_metrics_name(const rs_metrics* metrics, size_t index, int32_t which, size_t* length) {
