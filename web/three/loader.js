@@ -51,11 +51,14 @@ export class RigLoader extends THREE.Loader {
 
   /** three.js style: onLoad(segment), onProgress({loaded, total, lengthComputable}), onError(err).
    *  Honours the LoadingManager (resolveURL, itemStart/End/Error), setPath, setRequestHeader and
-   *  setWithCredentials like three's own loaders; works wherever fetch does (pages, workers, Node). */
-  load(url, onLoad, onProgress, onError) {
+   *  setWithCredentials like three's own loaders; works wherever fetch does (pages, workers, Node).
+   *  `request` {cache}: a fetch cache mode for this request only (SegmentTimeline revalidates
+   *  segment names a restarted live stream reuses with 'no-cache'). */
+  load(url, onLoad, onProgress, onError, request = {}) {
     const resolved = this.manager.resolveURL(this.path + url);
     this.manager.itemStart(resolved);
     const init = { headers: new Headers(this.requestHeader || {}), credentials: this.withCredentials ? 'include' : 'same-origin' };
+    if (request && typeof request.cache === 'string') init.cache = request.cache;
     fetchBytes(resolved, { who: 'RigLoader', init, maxBytes: this.maxSegmentBytes, onProgress })
       .then((bytes) => this.parseAsync(bytes))
       .then((segment) => {
@@ -67,6 +70,11 @@ export class RigLoader extends THREE.Loader {
         this.manager.itemError(resolved);
         this.manager.itemEnd(resolved);
       });
+  }
+
+  /** Promise form of load (resolves to the segment, rejects with RigLoadError); `request` as in load. */
+  loadAsync(url, onProgress, request = {}) {
+    return new Promise((resolve, reject) => this.load(url, resolve, onProgress, reject, request));
   }
 
   /** Decodes `data` (ArrayBuffer, Uint8Array or string): callbacks onLoad(segment), onError. */

@@ -1,9 +1,10 @@
 // Manifest parsing (docs/manifest.md): {"version":1,"type":"recorded"|"live","fps":30,
-// "segments":[{"uri","startFrame","endFrame"}],"endList":bool,"targetLatency"?,"push"?}.
+// "segments":[{"uri","startFrame","endFrame"}],"endList":bool,"targetLatency"?,"push"?,"stream"?}.
 // Manifests come from the network: every field is checked, errors name the JSON path.
 
 export const MAX_MANIFEST_SEGMENTS = 100000;
 const MAX_FRAME = 2 ** 31 - 1;
+const MAX_STREAM_ID = 256;
 
 /** Error of a manifest that cannot be used; `path` names the offending field. */
 export class ManifestError extends Error {
@@ -26,7 +27,7 @@ function isFrame(v) {
 
 /**
  * Validates a parsed manifest and resolves segment uris against `baseUrl`. Returns
- * {type, live, fps, endList, targetLatency, push, segments:[{url,startFrame,endFrame}]} with
+ * {type, live, fps, endList, targetLatency, push, stream, segments:[{url,startFrame,endFrame}]} with
  * segments sorted by startFrame. Throws ManifestError for a manifest that cannot be used at all;
  * individual bad segment entries are skipped and reported in `problems` (path + message).
  */
@@ -47,7 +48,11 @@ export function parseManifest(json, baseUrl) {
   if (typeof json.targetLatency === 'number' && json.targetLatency > 0 && json.targetLatency < 600) targetLatency = json.targetLatency;
   let push = null;
   if (typeof json.push === 'string' && json.push.length < 2048) push = safeUrl(json.push, baseUrl);
+  // A live stream's identity: a new value means the stream restarted (docs/manifest.md).
+  let stream = null;
+  if (typeof json.stream === 'string' && json.stream.length > 0 && json.stream.length <= MAX_STREAM_ID) stream = json.stream;
   const problems = [];
+  if (json.stream !== undefined && stream === null) problems.push({ path: 'stream', message: `must be a non-empty string of at most ${MAX_STREAM_ID} characters` });
   const segments = [];
   json.segments.forEach((s, i) => {
     const path = `segments[${i}]`;
@@ -60,7 +65,7 @@ export function parseManifest(json, baseUrl) {
     segments.push({ url, startFrame: s.startFrame, endFrame: s.endFrame });
   });
   segments.sort((a, b) => a.startFrame - b.startFrame || a.endFrame - b.endFrame);
-  return { type, live: type === 'live' && !endList, fps, endList, targetLatency, push, segments, problems };
+  return { type, live: type === 'live' && !endList, fps, endList, targetLatency, push, stream, segments, problems };
 }
 
 function safeUrl(uri, base) {

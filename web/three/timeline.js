@@ -8,12 +8,19 @@ import { fetchBytes } from './loader.js';
 import { parseManifest, looksLikeManifest, ManifestError } from './manifest.js';
 
 const MAX_LIVE_ENTRIES = 3600; // entries kept behind a live playhead (an hour of 1 s segments)
+// At most this many entries are looked at for one frame (entriesAt scans that far back, so that a
+// lookup stays O(log n)); with a small cache, one less than the cache holds, so that they all fit.
+const MAX_OVERLAP = 8;
+const RETRY_STEP_SECONDS = 0.25;  // live 404 retries wait 0.25 s, 0.5 s, 0.75 s, ...
+const MAX_POLL_BACKOFF_SECONDS = 4; // failed manifest polls back off up to this (a restarted server is found soon)
 
 export class SegmentTimeline extends EventTarget {
   /**
    * @param loader a RigLoader (decodes segments)
    * @param options {maxCachedSegments = 16, aheadSeconds = 4, behindSeconds = 1,
-   *   concurrency = 2, liveRetries = 4, pollSeconds (live; default half a segment), push = true}
+   *   concurrency = 2, liveRetries = 4 (at most; see retrySchedule), retrySeconds (live: total
+   *   time a 404 segment is retried; default half the target latency), targetLatency (the
+   *   player's, overriding the manifest's), pollSeconds (live; default half a segment), push = true}
    */
   constructor(loader, options = {}) {
     super();
@@ -23,6 +30,9 @@ export class SegmentTimeline extends EventTarget {
     this.behindSeconds = options.behindSeconds ?? 1;
     this.concurrency = Math.max(1, options.concurrency ?? 2);
     this.liveRetries = options.liveRetries ?? 4;
+    this.retrySeconds = options.retrySeconds ?? null;
+    this.targetLatencyOption = options.targetLatency ?? null;
+    this.maxOverlap = Math.min(MAX_OVERLAP, this.maxCachedSegments - 1);
     this.pollSeconds = options.pollSeconds ?? null;
     this.usePush = options.push !== false;
     this.entries = [];
@@ -38,6 +48,13 @@ export class SegmentTimeline extends EventTarget {
     this._eventSource = null;
     this._closed = false;
     this._lastFrame = 0;
+    this.streamId = null;          // the manifest's `stream` identity, when it has one
+    this.pushConnected = false;
+    this._manifestEndFrame = null; // newest frame the last manifest listed (restart detection)
+    this._revalidate = false;      // after a restart, segment names may be reused: bypass HTTP caches
+    this._basePollSeconds = 1;
+    this._pollFailures = 0;
+    this._nextRefreshAt = 0;
   }
 
   /** Opens a segment or manifest URL. Resolves once the source is known (for a single segment:
@@ -90,7 +107,7 @@ export class SegmentTimeline extends EventTarget {
       if (list[mid].startFrame <= frame) { last = mid; lo = mid + 1; } else hi = mid - 1;
     }
     const out = [];
-    for (let i = last; i >= 0 && last - i < 8; i--) if (list[i].endFrame >= frame) out.unshift(list[i]);
+    for (let i = last; i >= 0 && last - i < this.maxOverlap; i--) if (list[i].endFrame >= frame) out.unshift(list[i]);
     return out;
   }
 
@@ -158,23 +175,32 @@ export class SegmentTimeline extends EventTarget {
   /** Stops polling and push, forgets cached segments. */
   close() {
     this._closed = true;
-    clearTimeout(this._pollTimer);
-    if (this._eventSource) this._eventSource.close();
+    this._stopLive();
     for (const e of this.entries) { e.segment = null; e.rigs = new Map(); }
     this.dispatchEvent(new Event('settled'));
   }
 
   // --- internals
 
-  // Entries intersecting [from, to], those around the playhead first.
+  // Entries intersecting [from, to] that can be played (not shadowed), most needed first.
   _windowEntries(frame, from, to) {
-    return this.entries.filter((e) => e.endFrame >= from && e.startFrame <= to)
-      .sort((a, b) => distance(a, frame) - distance(b, frame));
+    const rank = this._ranker(frame);
+    return this.entries.filter((e) => !e.shadowed && e.endFrame >= from && e.startFrame <= to)
+      .sort((a, b) => rank(a) - rank(b));
+  }
+
+  // How much an entry is needed at `frame` (lower: more): 0 for those entriesAt(frame) uses,
+  // else its distance, at least 0.25 (an entry covering the frame that entriesAt does not use
+  // must never keep a used one out of the cache).
+  _ranker(frame) {
+    const used = new Set(this.entriesAt(frame));
+    return (entry) => (used.has(entry) ? 0 : Math.max(0.25, distance(entry, frame)));
   }
 
   // Keeps ready + loading below the cache bound before `candidate` loads: evicts the least
-  // recently used segment outside the window, else the decoded segment farthest from the playhead
-  // if it is farther than the candidate. False when everything cached is more needed.
+  // recently used segment outside the window, else the decoded segment least needed at the
+  // playhead if it is less needed than the candidate. False when everything cached is more needed.
+  // The entries used at one frame (at most maxOverlap < maxCachedSegments) always fit.
   _makeRoom(from, to, frame, candidate) {
     const held = this.entries.filter((e) => e.status === 'ready' || e.status === 'loading');
     if (held.length < this.maxCachedSegments) return true;
@@ -182,8 +208,9 @@ export class SegmentTimeline extends EventTarget {
     const outside = ready.filter((e) => e.endFrame < from || e.startFrame > to).sort((a, b) => a.lastUsed - b.lastUsed);
     let victim = outside[0];
     if (!victim) {
-      const farthest = ready.sort((a, b) => distance(b, frame) - distance(a, frame))[0];
-      if (farthest && distance(farthest, frame) > distance(candidate, frame)) victim = farthest;
+      const rank = this._ranker(frame);
+      const farthest = ready.sort((a, b) => rank(b) - rank(a))[0];
+      if (farthest && rank(farthest) > rank(candidate)) victim = farthest;
     }
     if (!victim) return false;
     this._evict(victim);
@@ -200,20 +227,21 @@ export class SegmentTimeline extends EventTarget {
 
   async _load(entry) {
     entry.status = 'loading';
+    const init = this._revalidate ? { cache: 'no-cache' } : undefined;
     try {
       const segment = await this.loader.loadAsync(entry.url, (event) => {
         this.dispatchEvent(new CustomEvent('progress', { detail: { url: entry.url, loaded: event.loaded, total: event.total } }));
-      });
-      if (this._closed) return;
+      }, init);
+      if (this._closed || !this._isCurrent(entry)) return;
       this._setReady(entry, segment);
     } catch (err) {
-      if (this._closed) return;
-      const late = this.live && /^HTTP_404$/.test(err.code) && entry.retries < this.liveRetries;
-      if (late) {                           // announced before it was uploaded: try again soon
+      if (this._closed || !this._isCurrent(entry)) return;
+      const delay = this.live && err && err.code === 'HTTP_404' ? this.retrySchedule()[entry.retries] : undefined;
+      if (delay !== undefined) {            // announced before it was uploaded: try again soon
         entry.retries++;
         entry.status = 'idle';
-        entry.retryAt = performance.now() + 500 * entry.retries;
-        setTimeout(() => { if (!this._closed) this.update(this._lastFrame); }, 500 * entry.retries + 10);
+        entry.retryAt = performance.now() + delay * 1000;
+        setTimeout(() => { if (!this._closed) this.update(this._lastFrame); }, delay * 1000 + 10);
       } else {
         entry.status = 'error';
         entry.error = err;
@@ -221,6 +249,40 @@ export class SegmentTimeline extends EventTarget {
       }
     }
     this.dispatchEvent(new Event('settled'));
+  }
+
+  /** Seconds between the retries of a live segment that answers 404 (announced before its
+   *  upload completed): growing steps whose sum stays within `retrySeconds` (default half the
+   *  target latency), at most `liveRetries` of them. After the last one the segment is a gap,
+   *  reported once, and playback goes on with the next. */
+  retrySchedule() {
+    const budget = this.retrySeconds ?? this.liveTargetLatency() / 2;
+    const delays = [];
+    let total = 0;
+    for (let k = 1; k <= this.liveRetries; k++) {
+      const delay = RETRY_STEP_SECONDS * k;
+      if (total + delay > budget + 1e-9) break;
+      delays.push(delay);
+      total += delay;
+    }
+    return delays;
+  }
+
+  /** Seconds a live player stays behind the live edge: the `targetLatency` option, else the
+   *  manifest's, else three segment durations (at least 1 s). */
+  liveTargetLatency() {
+    return this.targetLatencyOption || this.targetLatency || Math.max(1, 3 * this.segmentSeconds());
+  }
+
+  /** Duration of the newest segment (1 s when there is none). */
+  segmentSeconds() {
+    const last = this.entries[this.entries.length - 1];
+    return last ? (last.endFrame - last.startFrame + 1) / this.fps : 1;
+  }
+
+  // False for an entry a restart has dropped while it was loading.
+  _isCurrent(entry) {
+    return this._byUrl.get(entry.url) === entry;
   }
 
   _setReady(entry, segment) {
@@ -231,13 +293,29 @@ export class SegmentTimeline extends EventTarget {
     entry.lastUsed = performance.now();
     if (!this._fpsFromManifest && segment.fps > 0) this.fps = segment.fps;
     this.dispatchEvent(new CustomEvent('segmentloaded', { detail: { url: entry.url, segment } }));
+    this._reportRigErrors(entry, segment);
     this.dispatchEvent(new Event('buffered'));
+  }
+
+  // A segment decoded in part (the decoder's partial mode) lists its broken rigs in
+  // `rigErrors`: one 'rigerror' event each, once per segment URL (not again after an eviction).
+  // The segment's other rigs play.
+  _reportRigErrors(entry, segment) {
+    if (entry.rigErrorsReported || !Array.isArray(segment.rigErrors)) return;
+    entry.rigErrorsReported = true;
+    for (const problem of segment.rigErrors.slice(0, this.loader.maxRigErrors ?? 64)) {
+      const p = problem && typeof problem === 'object' ? problem : {};
+      const detail = { url: entry.url, startFrame: entry.startFrame, endFrame: entry.endFrame,
+        id: p.id === undefined ? null : String(p.id), path: String(p.path ?? ''), code: String(p.code ?? 'INTERNAL'),
+        message: String(p.message ?? problem) };
+      this.dispatchEvent(new CustomEvent('rigerror', { detail }));
+    }
   }
 
   _addEntry({ url, startFrame, endFrame }) {
     let entry = this._byUrl.get(url);
     if (entry) return entry;
-    entry = { url, startFrame, endFrame, status: 'idle', segment: null, rigs: new Map(), error: null, lastUsed: 0, retries: 0, retryAt: 0 };
+    entry = { url, startFrame, endFrame, status: 'idle', segment: null, rigs: new Map(), error: null, lastUsed: 0, retries: 0, retryAt: 0, shadowed: false };
     this._byUrl.set(url, entry);
     const list = this.entries;
     let i = list.length;
@@ -254,10 +332,13 @@ export class SegmentTimeline extends EventTarget {
     if (m.fps) { this.fps = m.fps; this._fpsFromManifest = true; }
     if (m.targetLatency) this.targetLatency = m.targetLatency;
     if (m.push) this.pushUrl = m.push;
+    if (m.stream !== null) this.streamId = m.stream;
+    if (m.segments.length) this._manifestEndFrame = Math.max(...m.segments.map((s) => s.endFrame));
     for (const s of m.segments) this._addEntry(s);
     for (const p of m.problems) {
       this.dispatchEvent(new CustomEvent('manifesterror', { detail: { error: new ManifestError(p.path, p.message) } }));
     }
+    this._markShadowed();
     if (first || this.endFrame !== before) {
       this.liveEdgeTime = performance.now();
       this.dispatchEvent(new Event('liveedge'));
@@ -265,24 +346,61 @@ export class SegmentTimeline extends EventTarget {
     }
   }
 
+  // Entries that no frame's lookup reaches (more than maxOverlap entries start at or before
+  // theirs and cover it) are never fetched; reported once, so that no limit is reached silently.
+  _markShadowed() {
+    const list = this.entries;
+    let groupEnd = list.length - 1, newly = 0, frame = null;
+    for (let i = list.length - 1; i >= 0; i--) {
+      if (i < list.length - 1 && list[i].startFrame !== list[i + 1].startFrame) groupEnd = i;
+      const shadowed = groupEnd - i >= this.maxOverlap;   // entriesAt(f) never scans back this far
+      if (shadowed && !list[i].shadowed) { newly++; frame = list[i].startFrame; }
+      list[i].shadowed = shadowed;
+    }
+    if (!newly) return;
+    const k = this.maxOverlap;
+    this.dispatchEvent(new CustomEvent('manifesterror', { detail: { error: new ManifestError('segments',
+      `${newly} segment${newly > 1 ? 's are' : ' is'} not played: more than ${k} segments cover frame ${frame} (at most ${k} are used per frame: the ones listed last)`) } }));
+  }
+
   _startLive() {
-    const segmentSeconds = this.entries.length ? (this.entries[this.entries.length - 1].endFrame - this.entries[this.entries.length - 1].startFrame + 1) / this.fps : 1;
-    const poll = (this.pollSeconds ?? Math.min(2, Math.max(0.25, segmentSeconds / 2))) * 1000;
+    this._basePollSeconds = this.pollSeconds ?? Math.min(2, Math.max(0.25, this.segmentSeconds() / 2));
     const tick = async () => {
       await this.refresh();
-      if (!this._closed && this.live) this._pollTimer = setTimeout(tick, poll);
+      if (!this._closed && this.live) this._pollTimer = setTimeout(tick, this.pollDelaySeconds() * 1000);
     };
-    this._pollTimer = setTimeout(tick, poll);
+    this._pollTimer = setTimeout(tick, this._basePollSeconds * 1000);
     if (this.usePush && this.pushUrl && typeof EventSource !== 'undefined') {
       this._eventSource = new EventSource(this.pushUrl);
-      this._eventSource.addEventListener('segment', () => this.refresh());
+      this._eventSource.addEventListener('segment', () => this.pushRefresh());
       this.pushConnected = false;
       this._eventSource.onopen = () => { this.pushConnected = true; };
       this._eventSource.onerror = () => { this.pushConnected = false; };
     }
   }
 
-  /** Re-reads a live manifest (called by polling and push). */
+  _stopLive() {
+    clearTimeout(this._pollTimer);
+    if (this._eventSource) this._eventSource.close();
+    this._eventSource = null;
+    this.pushConnected = false;
+  }
+
+  /** Seconds until the next manifest poll: the poll interval, doubled after each failed poll in a
+   *  row up to max(4 s, the interval). */
+  pollDelaySeconds() {
+    const base = this._basePollSeconds;
+    return Math.min(Math.max(base, MAX_POLL_BACKOFF_SECONDS), base * 2 ** Math.min(this._pollFailures, 16));
+  }
+
+  /** A push event: refreshes now, unless failed polls are backing off. */
+  pushRefresh() {
+    if (performance.now() >= this._nextRefreshAt) this.refresh();
+  }
+
+  /** Re-reads a live manifest (called by polling and push). A manifest whose frames moved back,
+   *  whose `stream` changed or that lists a known segment with other frames is a restarted
+   *  stream: the timeline starts over with it ('restart' event). */
   async refresh() {
     if (this._closed || this._refreshing) return;
     this._refreshing = true;
@@ -290,18 +408,55 @@ export class SegmentTimeline extends EventTarget {
       const bytes = await fetchBytes(this.url, { who: 'SegmentTimeline', init: { cache: 'no-store' }, maxBytes: this.loader.maxSegmentBytes });
       const json = sniffManifest(bytes);
       if (!json) throw new ManifestError('$', 'live manifest is no longer a manifest');
-      this._applyManifest(parseManifest(json, this.url), false);
+      const m = parseManifest(json, this.url);
+      if (this._closed) return;
+      const reason = this.live ? this._restartReason(m) : null;
+      if (reason) this._restart(m, reason); else this._applyManifest(m, false);
+      this._pollFailures = 0;
+      this._nextRefreshAt = 0;
       if (!this.live) {
-        clearTimeout(this._pollTimer);
-        if (this._eventSource) this._eventSource.close();
+        this._stopLive();
         this.dispatchEvent(new Event('ended'));
       }
     } catch (err) {
+      this._pollFailures++;
+      this._nextRefreshAt = performance.now() + this.pollDelaySeconds() * 1000;
       this.dispatchEvent(new CustomEvent('manifesterror', { detail: { error: err } }));
     } finally {
       this._refreshing = false;
     }
     this.update(this._lastFrame);
+  }
+
+  // Why manifest `m` is a new stream rather than the next state of this one (null: it is not).
+  // A sliding window drops old entries but never moves its newest frame back.
+  _restartReason(m) {
+    if (m.stream !== null && this.streamId !== null && m.stream !== this.streamId) return `stream changed from ${this.streamId} to ${m.stream}`;
+    const newest = m.segments.length ? Math.max(...m.segments.map((s) => s.endFrame)) : null;
+    if (newest !== null && this._manifestEndFrame !== null && newest < this._manifestEndFrame) {
+      return `newest frame moved back from ${this._manifestEndFrame} to ${newest}`;
+    }
+    for (const s of m.segments) {
+      const known = this._byUrl.get(s.url);
+      if (known && (known.startFrame !== s.startFrame || known.endFrame !== s.endFrame)) {
+        return `${s.url} now covers frames ${s.startFrame}-${s.endFrame} instead of ${known.startFrame}-${known.endFrame}`;
+      }
+    }
+    return null;
+  }
+
+  // Forgets the old stream (entries, decoded segments) and opens `m` as a new one. Its segments
+  // may reuse the old names, which caches hold as immutable: from now on they are revalidated.
+  _restart(m, reason) {
+    const previousEndFrame = this._manifestEndFrame;
+    for (const e of this.entries) { e.segment = null; e.rigs = new Map(); }
+    this.entries = [];
+    this._byUrl.clear();
+    this._manifestEndFrame = null;
+    this._revalidate = true;
+    this._applyManifest(m, true);
+    this.dispatchEvent(new CustomEvent('restart', { detail: { reason, previousEndFrame } }));
+    this.dispatchEvent(new CustomEvent('evicted', { detail: { url: null } }));
   }
 
   // A live session must not grow without bound: forget entries far behind the playhead.
