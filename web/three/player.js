@@ -19,6 +19,8 @@ export class RigPlayer extends EventTarget {
    *   timeline: SegmentTimeline options,
    *   modelOptions(rig) -> {color} per rig, loop = true, speed = 1,
    *   targetLatency (seconds, live; default: the manifest's, else 3 segments' worth),
+   *   staleSeconds (live: seconds without manifest progress before the source counts as
+   *     stalled; default max(6, 3 segment durations)),
    *   maxRigs = 512 (rigs drawn at most; more are skipped with one 'riglimit' event) }
    */
   constructor(options = {}) {
@@ -33,6 +35,8 @@ export class RigPlayer extends EventTarget {
     this.loop = options.loop ?? true;
     this.speed = options.speed ?? 1;
     this.targetLatencyOption = options.targetLatency ?? null;
+    this.staleSecondsOption = options.staleSeconds ?? null;
+    this.sourceStalled = false;  // live: the manifest has not grown for staleSeconds
     this.maxRigs = options.maxRigs ?? 512;
     this._rigLimitReported = false;
     this.frame = 0;
@@ -41,7 +45,7 @@ export class RigPlayer extends EventTarget {
     this.models = new Map();     // rig id -> model
     this.rigInfo = new Map();    // rig id -> {id, type, name}
     this.timeline = null;
-    this.liveState = { live: false, latency: 0, mode: 'off', rate: 1 };
+    this.liveState = { live: false, latency: 0, buffered: 0, mode: 'off', rate: 1, stalledFor: 0 };
     this._poses = new Map();
     this._present = new Set();   // rigs with data at the playhead
     this._hidden = new Set();    // rigs the user switched off (still reported by state())
@@ -51,9 +55,13 @@ export class RigPlayer extends EventTarget {
    *  target latency, once that much is buffered). Resolves when the source is open. */
   async load(url) {
     this.closeSource();
-    const timeline = new SegmentTimeline(this.loader, this.timelineOptions);
+    const timeline = new SegmentTimeline(this.loader, { targetLatency: this.targetLatencyOption, ...this.timelineOptions });
     this.timeline = timeline;
-    for (const type of ['segmenterror', 'manifesterror', 'progress', 'buffered', 'ended', 'liveedge']) {
+    this.sourceStalled = false;
+    this.liveState = { live: false, latency: 0, buffered: 0, mode: 'off', rate: 1, stalledFor: 0 };
+    timeline.addEventListener('ended', () => this._reportEnded());
+    timeline.addEventListener('restart', () => this._followRestart());
+    for (const type of ['segmenterror', 'manifesterror', 'rigerror', 'progress', 'buffered', 'ended', 'liveedge', 'restart']) {
       timeline.addEventListener(type, (e) => this.dispatchEvent(new CustomEvent(type, { detail: e.detail })));
     }
     timeline.addEventListener('segmentloaded', (e) => this._registerRigs(e.detail.segment));
@@ -94,7 +102,9 @@ export class RigPlayer extends EventTarget {
     if (!this.timeline) return;
     if (this.playing && dt > 0) {
       const rate = this.isLive ? this._liveRate() : 1;
-      const { frame: next, ended } = this._wrapped(this.frame + Math.min(dt, 1) * this.fps * this.speed * rate);
+      const wrapped = this._wrapped(this.frame + Math.min(dt, 1) * this.fps * this.speed * rate);
+      const { ended } = wrapped;
+      const next = this.isLive ? this._skipLiveGap(wrapped.frame) : wrapped.frame;
       // Jitter buffer: never play into a segment that is still on its way (a failed or absent
       // one is a gap and is played through); the playhead waits at the last decoded frame.
       this.stalled = !this.timeline.isSettled(Math.floor(next));
@@ -106,6 +116,7 @@ export class RigPlayer extends EventTarget {
     } else if (this.isLive) {
       this._updateLiveState();
     }
+    if (this.liveState.mode === 'ended') this._updateEndedState();
     this.timeline.update(Math.floor(this.frame));
     this._apply();
   }
@@ -250,13 +261,16 @@ export class RigPlayer extends EventTarget {
 
   // --- live mode: target latency, jitter buffer, catch-up.
 
+  // The timeline owns the rule (option, else the manifest's, else 3 segments): its 404 retries
+  // are bounded by the same figure.
   get targetLatency() {
-    const tl = this.timeline;
-    if (this.targetLatencyOption) return this.targetLatencyOption;
-    if (tl && tl.targetLatency) return tl.targetLatency;
-    const last = tl && tl.entries[tl.entries.length - 1];
-    const segmentSeconds = last ? (last.endFrame - last.startFrame + 1) / tl.fps : 1;
-    return Math.max(1, 3 * segmentSeconds);
+    return this.timeline ? this.timeline.liveTargetLatency() : (this.targetLatencyOption || 3);
+  }
+
+  /** Live: seconds without manifest progress before the source is reported as stalled. */
+  get staleSeconds() {
+    if (this.staleSecondsOption) return this.staleSecondsOption;
+    return Math.max(6, 3 * (this.timeline ? this.timeline.segmentSeconds() : 1));
   }
 
   // The newest frame that exists, extrapolated between manifest updates (segments arrive in steps).
@@ -287,7 +301,54 @@ export class RigPlayer extends EventTarget {
     this.liveState.live = true;
     this.liveState.latency = latency;
     this.liveState.buffered = buffered;
+    this._updateSourceStall();
     return { latency, buffered };
+  }
+
+  // A live source whose manifest has not grown for staleSeconds is stalled (the producer paused
+  // or died, or every poll fails): mode 'stalled' with the seconds in stalledFor, one
+  // 'sourcestalled' event, and 'sourceresumed' when a new segment is listed.
+  _updateSourceStall() {
+    const quiet = (performance.now() - this.timeline.liveEdgeTime) / 1000;
+    const stalled = quiet > this.staleSeconds;
+    this.liveState.stalledFor = stalled ? quiet : 0;
+    if (stalled) this.liveState.mode = 'stalled';
+    else if (this.liveState.mode === 'stalled') this.liveState.mode = 'live';
+    if (stalled === this.sourceStalled) return;
+    this.sourceStalled = stalled;
+    this.dispatchEvent(new CustomEvent(stalled ? 'sourcestalled' : 'sourceresumed', { detail: { seconds: quiet } }));
+  }
+
+  // The live stream ended (endList): no live mode, latency = what is left to play.
+  _reportEnded() {
+    if (this.sourceStalled) this.dispatchEvent(new CustomEvent('sourceresumed', { detail: { seconds: 0 } }));
+    this.sourceStalled = false;
+    Object.assign(this.liveState, { live: false, mode: 'ended', rate: 1, stalledFor: 0 });
+    this._updateEndedState();
+  }
+
+  _updateEndedState() {
+    this.liveState.latency = Math.max(0, ((this.endFrame ?? this.frame) - this.frame) / this.fps);
+    this.liveState.buffered = Math.max(0, (this._decodedAhead() - this.frame) / this.fps);
+  }
+
+  // A restarted live stream: start again at its live edge minus the target latency.
+  _followRestart() {
+    this.frame = this._liveStartFrame();
+    this._dropForgottenRigs();
+    this.timeline.update(Math.floor(this.frame));
+  }
+
+  // Live: frames without data (a segment skipped after its retries, a gap in the stream) are not
+  // worth waiting through when behind the target: the playhead moves on to the next segment that
+  // can play, at most up to the target latency, instead of catching up at 1.25x for many seconds.
+  _skipLiveGap(frame) {
+    const tl = this.timeline, f = Math.floor(frame);
+    if (tl.entriesAt(f).some((e) => e.status !== 'error')) return frame;
+    const target = this._liveEdge() - this.targetLatency * this.fps;
+    if (frame >= target) return frame;
+    const next = tl.nextPlayableStart(f);
+    return Math.max(frame, Math.min(next ?? target, target));
   }
 
   // Playback rate multiplier for live (see liveControl); a jump moves the playhead itself.
@@ -296,7 +357,7 @@ export class RigPlayer extends EventTarget {
     const target = this.targetLatency;
     const { rate, mode } = liveControl(latency, buffered, target, this.stalled, this.fps);
     if (mode === 'jumped') this.frame = Math.max(this.frame, this._liveEdge() - target * this.fps);
-    this.liveState.mode = mode;
+    this.liveState.mode = this.sourceStalled ? 'stalled' : mode;
     this.liveState.rate = rate;
     return rate;
   }

@@ -134,6 +134,18 @@ export class SegmentTimeline extends EventTarget {
     return out;
   }
 
+  /** First frame after `frame` where a segment that has not failed starts (null: none listed). */
+  nextPlayableStart(frame) {
+    const list = this.entries;
+    let lo = 0, hi = list.length;
+    while (lo < hi) {                        // first entry with startFrame > frame
+      const mid = (lo + hi) >> 1;
+      if (list[mid].startFrame > frame) hi = mid; else lo = mid + 1;
+    }
+    for (let i = lo; i < list.length; i++) if (list[i].status !== 'error' && !list[i].shadowed) return list[i].startFrame;
+    return null;
+  }
+
   /** Ids of the rigs in any decoded segment. */
   cachedRigIds() {
     const ids = new Set();
