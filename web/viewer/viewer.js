@@ -85,30 +85,55 @@ function addPitch() {
 // --- player
 const player = new RigPlayer({ parent: scene, loop: params.get('loop') !== '0',
   timeline: params.has('cache') ? { maxCachedSegments: Number(params.get('cache')) } : {},
-  targetLatency: params.has('latency') ? Number(params.get('latency')) : null });
+  targetLatency: params.has('latency') ? Number(params.get('latency')) : null,
+  staleSeconds: params.has('stale') ? Number(params.get('stale')) : null });
 player.setSpeed(Number(params.get('speed') || 1));
 const labels = new Map(); // rig id -> CSS2DObject
-const errors = [];
 
-function showError(message) {
-  errors.push(message);
-  if (errors.length > 50) errors.shift();
-  const list = $('errors-list');
-  const li = document.createElement('li');
-  li.textContent = message;
-  list.appendChild(li);
-  while (list.children.length > 50) list.firstChild.remove();
+// The error banner: one line per distinct message, a repeat adds a count to its line (a failing
+// manifest poll is one line, not one per poll). At most MAX_ERROR_LINES lines; when full, the
+// oldest manifest line goes first, so that segment and rig errors stay visible.
+const MAX_ERROR_LINES = 50;
+const errorLines = new Map(); // message -> {message, kind, count, li}
+
+function errorText(line) {
+  return line.count > 1 ? `${line.message} (×${line.count})` : line.message;
+}
+
+function showError(message, kind = 'segment') {
+  let line = errorLines.get(message);
+  if (line) line.count++;
+  else {
+    line = { message, kind, count: 1, li: document.createElement('li') };
+    errorLines.set(message, line);
+    $('errors-list').appendChild(line.li);
+    if (errorLines.size > MAX_ERROR_LINES) dropErrorLine();
+  }
+  line.li.textContent = errorText(line);
   $('errors').hidden = false;
 }
-$('errors-close').addEventListener('click', () => { $('errors').hidden = true; $('errors-list').textContent = ''; });
+
+function dropErrorLine() {
+  const lines = [...errorLines.values()];
+  const victim = lines.find((l) => l.kind === 'manifest') ?? lines[0];
+  victim.li.remove();
+  errorLines.delete(victim.message);
+}
+$('errors-close').addEventListener('click', () => { $('errors').hidden = true; $('errors-list').textContent = ''; errorLines.clear(); });
 
 function describe(err) {
   const where = err.url ? `${decodeURIComponent(new URL(err.url, location.href).pathname.split('/').pop())}: ` : '';
   return `${where}${err.message}${err.code ? ` [${err.code}]` : ''}`;
 }
 player.addEventListener('segmenterror', (e) => showError(describe(Object.assign(e.detail.error, { url: e.detail.error.url || e.detail.url }))));
-player.addEventListener('manifesterror', (e) => showError(`manifest: ${e.detail.error.message}`));
-player.addEventListener('riglimit', (e) => showError(`more than ${e.detail.limit} rigs: the others are not drawn`));
+player.addEventListener('manifesterror', (e) => showError(`manifest: ${e.detail.error.message}`, 'manifest'));
+// A rig the decoder could not read in one segment (partial decoding): the segment's other rigs play.
+player.addEventListener('rigerror', (e) => {
+  const d = e.detail;
+  showError(describe({ url: d.url, message: `rig ${d.id ?? '?'} not shown in frames ${d.startFrame}-${d.endFrame}: ${d.message}`, code: d.code }));
+});
+player.addEventListener('restart', (e) => showError(`live stream restarted (${e.detail.reason}): following the new one`, 'manifest'));
+player.addEventListener('riglimit', (e) => showError(`more than ${e.detail.limit} rigs: the others are not drawn`, 'other'));
 player.addEventListener('rigadded', (e) => addRigToList(e.detail.id, e.detail.model));
 player.addEventListener('rigremoved', (e) => removeRig(e.detail.id));
 player.addEventListener('buffered', () => { uiDirty = true; });
@@ -270,9 +295,12 @@ function updateUi() {
   live.hidden = !player.isLive;
   if (player.isLive) {
     const s = player.liveState;
-    const atEdge = s.latency <= player.targetLatency * 1.5 + 0.5;
+    const stalled = s.mode === 'stalled';
+    const atEdge = !stalled && s.latency <= player.targetLatency * 1.5 + 0.5;
     live.classList.toggle('at-edge', atEdge);
-    $('live-text').textContent = `LIVE ${s.latency.toFixed(1)} s behind${s.mode !== 'live' ? ` (${s.mode})` : ''}`;
+    live.classList.toggle('stalled', stalled);
+    $('live-text').textContent = stalled ? `LIVE: source not updating for ${Math.floor(s.stalledFor)} s`
+      : `LIVE ${s.latency.toFixed(1)} s behind${s.mode !== 'live' ? ` (${s.mode})` : ''}`;
   }
   const settled = !player.timeline || player.timeline.isSettled(Math.floor(player.frame));
   $('loading').hidden = settled;
@@ -334,7 +362,7 @@ const api = {
   play: () => { player.play(); uiDirty = true; },
   state: () => player.state(),
   /** Errors shown in the banner, oldest first. */
-  errors: () => errors.slice(),
+  errors: () => [...errorLines.values()].map(errorText),
   /** Mean wall time between frames and CPU time of update+render (ms) over the last frames. */
   stats: () => ({ quality: lowQuality ? 'low' : 'high', frames: frameTimes.length, frameMs: mean(frameTimes.slice(1)), cpuMs: mean(cpuTimes), rigs: player.presentRigs().length }),
   /** Places the camera (world coordinates) and its target. */
@@ -344,7 +372,8 @@ const api = {
     const v = new THREE.Vector3(...point).project(camera);
     return [((v.x + 1) / 2) * window.innerWidth, ((1 - v.y) / 2) * window.innerHeight];
   },
-  live: () => ({ live: player.isLive, latency: player.liveState.latency, mode: player.liveState.mode, targetLatency: player.targetLatency, edge: player.endFrame }),
+  live: () => ({ live: player.isLive, latency: player.liveState.latency, mode: player.liveState.mode, targetLatency: player.targetLatency, edge: player.endFrame,
+    stalledFor: player.liveState.stalledFor, push: !!(player.timeline && player.timeline.pushConnected), badge: $('live').hidden ? null : $('live-text').textContent }),
   buffered: () => (player.timeline ? player.timeline.bufferedRanges() : []),
   cachedSegments: () => (player.timeline ? player.timeline.cachedCount : 0),
   player,
