@@ -64,11 +64,18 @@ export class RigLoader extends THREE.Loader<PlainSegment> {
   /** onProgress gets a real ProgressEvent (loaded, total: Content-Length or 0, lengthComputable)
    *  as three's FileLoader gives, once per arriving chunk. */
   load(url: string, onLoad: (segment: PlainSegment) => void, onProgress?: (event: ProgressEvent) => void,
-    onError?: (err: unknown) => void): void;
+    onError?: (err: unknown) => void, request?: SegmentRequest): void;
+  loadAsync(url: string, onProgress?: (event: ProgressEvent) => void, request?: SegmentRequest): Promise<PlainSegment>;
   parse(data: ArrayBuffer | Uint8Array | string, onLoad: (segment: PlainSegment) => void, onError?: (err: unknown) => void): void;
   parseAsync(data: ArrayBuffer | Uint8Array | string): Promise<PlainSegment>;
   /** Stops the decoder the loader created itself. */
   dispose(): void;
+}
+
+/** Per-request fetch settings of RigLoader.load / loadAsync. */
+export interface SegmentRequest {
+  /** fetch cache mode for this request ('no-cache': revalidate a name a restarted stream reuses) */
+  cache?: RequestCache;
 }
 
 /** A manifest that cannot be used; `path` names the field. */
@@ -90,6 +97,8 @@ export interface ParsedManifest {
   endList: boolean;
   targetLatency: number | null;
   push: string | null;
+  /** the live stream's identity (`stream`): a new value means the stream restarted */
+  stream: string | null;
   segments: ManifestSegment[];
   problems: { path: string; message: string }[];
 }
@@ -102,9 +111,27 @@ export interface TimelineOptions {
   aheadSeconds?: number;
   behindSeconds?: number;
   concurrency?: number;
+  /** most retries of a live segment answering 404 (default 4; see retrySchedule) */
   liveRetries?: number;
+  /** total seconds a live 404 segment is retried (default: half the target latency) */
+  retrySeconds?: number | null;
+  /** the player's target latency, overriding the manifest's (RigPlayer passes its option) */
+  targetLatency?: number | null;
   pollSeconds?: number | null;
   push?: boolean;
+}
+
+/** A rig a partially decoded segment could not read (SegmentTimeline / RigPlayer 'rigerror'). */
+export interface RigErrorDetail {
+  url: string;
+  startFrame: number;
+  endFrame: number;
+  /** the rig's id when the decoder could read it, else null */
+  id: string | null;
+  /** JSON path inside the segment */
+  path: string;
+  code: string;
+  message: string;
 }
 
 export interface TimelineEntry {
@@ -114,10 +141,13 @@ export interface TimelineEntry {
   status: 'idle' | 'loading' | 'ready' | 'error';
   segment: PlainSegment | null;
   error: unknown;
+  /** never fetched: more than maxOverlap later entries cover its frames (reported once) */
+  shadowed: boolean;
 }
 
 /** The segments of one source on the frame axis, with prefetch, a bounded cache and live following.
- *  Events: segmentloaded, segmenterror, manifesterror, progress, buffered, evicted, liveedge, ended, settled. */
+ *  Events: segmentloaded, segmenterror, rigerror (RigErrorDetail), manifesterror, progress,
+ *  buffered, evicted, liveedge, ended, settled, restart ({reason, previousEndFrame}). */
 export class SegmentTimeline extends EventTarget {
   constructor(loader: RigLoader, options?: TimelineOptions);
   readonly entries: TimelineEntry[];
@@ -126,7 +156,14 @@ export class SegmentTimeline extends EventTarget {
   live: boolean;
   endList: boolean;
   targetLatency: number | null;
-  pushConnected?: boolean;
+  /** false until the push channel opens, and again once it errs or the stream ends */
+  pushConnected: boolean;
+  /** the manifest's `stream` identity (null when it has none) */
+  streamId: string | null;
+  /** most entries used for one frame: min(8, maxCachedSegments - 1) */
+  readonly maxOverlap: number;
+  /** performance.now() when the newest listed frame last grew */
+  liveEdgeTime: number;
   open(url: string): Promise<{ kind: 'manifest' | 'segment'; type: 'recorded' | 'live' }>;
   readonly startFrame: number | null;
   readonly endFrame: number | null;
@@ -139,6 +176,18 @@ export class SegmentTimeline extends EventTarget {
   isSettled(frame: number): boolean;
   ensure(frame: number): Promise<void>;
   update(frame: number): void;
+  /** First frame after `frame` where a segment that has not failed starts (null: none). */
+  nextPlayableStart(frame: number): number | null;
+  /** Seconds between the retries of a live 404 segment (their sum within retrySeconds). */
+  retrySchedule(): number[];
+  /** The target latency option, else the manifest's, else 3 segment durations (at least 1 s). */
+  liveTargetLatency(): number;
+  /** Duration of the newest segment in seconds (1 when none). */
+  segmentSeconds(): number;
+  /** Seconds until the next manifest poll (backs off after failed polls, up to max(4 s, poll)). */
+  pollDelaySeconds(): number;
+  /** Refreshes the manifest now unless failed polls are backing off (push events call it). */
+  pushRefresh(): void;
   refresh(): Promise<void>;
   close(): void;
 }
@@ -215,8 +264,11 @@ export interface LiveState {
   latency: number;
   /** seconds decoded ahead of the playhead */
   buffered?: number;
-  mode: 'off' | 'live' | 'buffering' | 'catching-up' | 'slowing' | 'jumped';
+  /** 'stalled': the manifest has not grown for staleSeconds; 'ended': the stream ended (live false) */
+  mode: 'off' | 'live' | 'buffering' | 'catching-up' | 'slowing' | 'jumped' | 'stalled' | 'ended';
   rate: number;
+  /** seconds without manifest progress while stalled, else 0 */
+  stalledFor?: number;
 }
 
 export interface RigPlayerOptions extends RigLoaderOptions {
@@ -228,6 +280,8 @@ export interface RigPlayerOptions extends RigLoaderOptions {
   loop?: boolean;
   speed?: number;
   targetLatency?: number | null;
+  /** live: seconds without manifest progress before 'stalled' (default max(6, 3 segment durations)) */
+  staleSeconds?: number | null;
   /** rigs drawn at most (default 512); more are skipped with one 'riglimit' event */
   maxRigs?: number;
 }
@@ -243,6 +297,10 @@ export interface RigPlayerEventMap {
   rigremoved: CustomEvent<{ id: string }>;
   riglimit: CustomEvent<{ limit: number }>;
   segmenterror: CustomEvent<{ url: string; startFrame: number; endFrame: number; error: RigLoadError | Error }>;
+  rigerror: CustomEvent<RigErrorDetail>;
+  restart: CustomEvent<{ reason: string; previousEndFrame: number | null }>;
+  sourcestalled: CustomEvent<{ seconds: number }>;
+  sourceresumed: CustomEvent<{ seconds: number }>;
   manifesterror: CustomEvent<{ error: ManifestError | RigLoadError | Error }>;
   progress: CustomEvent<{ url: string; loaded: number; total: number }>;
   buffered: CustomEvent<null>;
@@ -266,6 +324,9 @@ export class RigPlayer extends EventTarget {
   frame: number;
   playing: boolean;
   stalled: boolean;
+  /** live: the manifest has not grown for staleSeconds */
+  sourceStalled: boolean;
+  readonly staleSeconds: number;
   loop: boolean;
   speed: number;
   readonly liveState: LiveState;
