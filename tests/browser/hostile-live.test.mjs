@@ -54,19 +54,30 @@ const live = (page) => page.evaluate(() => ({ ...window.rigstreamViewer.live(), 
 test('missing segment, stalled source, broken manifest, restarted game', async () => {
   const page = await openViewer(browser, srv.base, '/examples/data/live/manifest.json', 'latency=1.5&stale=2');
   publishEvery(first, 16);
-  await page.waitForFunction(() => window.rigstreamViewer.live().edge >= 16 * 15 - 1, null, { timeout: 20000 });
-  // 1. the segment that never came: one banner line, and the segments after it play
-  await page.waitForFunction(() => window.rigstreamViewer.state().frame > 9 * 15 + 5, null, { timeout: 15000 });
+  // 1. the segment that never came: one banner line, and the segments after it play. The
+  // latency around it is printed (not asserted: wall clock on a shared machine).
+  const samples = [];
+  const deadline = Date.now() + 25000;
+  while (Date.now() < deadline) {
+    const v = await live(page);
+    samples.push(v);
+    if (v.frame > 9 * FRAMES + 5 && v.edge >= 16 * FRAMES - 1) break;
+    await page.waitForTimeout(250);
+  }
+  const around = samples.filter((v) => v.frame >= (MISSING - 1) * FRAMES);
+  console.log(`# missing segment: target 1.5 s, max latency ${Math.max(...around.map((v) => v.latency)).toFixed(2)} s after it, modes ${[...new Set(around.map((v) => v.mode))].join(',')}`);
   let s = await live(page);
+  assert.ok(s.frame > 9 * FRAMES + 5, `played past the missing segment: frame ${s.frame}`);
   const missing = s.errors.filter((e) => e.includes(`seg-0000${MISSING}.json`));
   assert.equal(missing.length, 1, JSON.stringify(s.errors));
   assert.match(missing[0], /\[HTTP_404\]$/, 'reported once, without a repeat count');
   assert.deepEqual(s.rigs.sort(), ['A', 'B', 'ball'], 'playing the segment after the missing one');
 
   // 2. the producer pauses: the badge says the source is not updating, then recovers
-  await page.waitForFunction(() => window.rigstreamViewer.live().mode === 'stalled', null, { timeout: 15000 });
+  // (the badge is redrawn every few frames: wait for its text, not only for the mode)
+  await page.waitForFunction(() => /^LIVE: source not updating for \d+ s$/.test(window.rigstreamViewer.live().badge), null, { timeout: 15000 });
   s = await live(page);
-  assert.match(s.badge, /^LIVE: source not updating for \d+ s$/);
+  assert.equal(s.mode, 'stalled');
   assert.ok(s.stalledFor >= 2);
 
   // 3. the manifest breaks for a while: one line with a count; the segment error stays visible
