@@ -203,3 +203,12 @@ test('a segment with a broken rig keeps its other rigs and reports the rig once'
   assert.equal(rigErrors[0].path, 'rigs[2].boneRot');
   assert.match(rigErrors[0].url, /seg-0\.json$/);
 });
+
+test('the retry schedule uses its whole budget: the last try is at its end', async () => {
+  net = fakeFetch(new Map([['/live/manifest.json', manifestText(liveSegments(2))]]));
+  const t = timeline(fakeLoader(), { targetLatency: 1 });
+  await t.open(MANIFEST);
+  assert.deepEqual(t.retrySchedule(), [0.25, 0.25]);
+  t.targetLatencyOption = 3;
+  assert.deepEqual(t.retrySchedule(), [0.25, 0.5, 0.75]);
+});

@@ -12,6 +12,7 @@ const MAX_LIVE_ENTRIES = 3600; // entries kept behind a live playhead (an hour o
 // lookup stays O(log n)); with a small cache, one less than the cache holds, so that they all fit.
 const MAX_OVERLAP = 8;
 const RETRY_STEP_SECONDS = 0.25;  // live 404 retries wait 0.25 s, 0.5 s, 0.75 s, ...
+const MIN_RETRY_SECONDS = 0.05;   // a shorter rest of the retry budget is not worth another request
 const MAX_POLL_BACKOFF_SECONDS = 4; // failed manifest polls back off up to this (a restarted server is found soon)
 
 export class SegmentTimeline extends EventTarget {
@@ -265,15 +266,16 @@ export class SegmentTimeline extends EventTarget {
 
   /** Seconds between the retries of a live segment that answers 404 (announced before its
    *  upload completed): growing steps whose sum stays within `retrySeconds` (default half the
-   *  target latency), at most `liveRetries` of them. After the last one the segment is a gap,
+   *  target latency; the last step is cut to end there), at most `liveRetries` of them. After the last one the segment is a gap,
    *  reported once, and playback goes on with the next. */
   retrySchedule() {
     const budget = this.retrySeconds ?? this.liveTargetLatency() / 2;
     const delays = [];
     let total = 0;
     for (let k = 1; k <= this.liveRetries; k++) {
-      const delay = RETRY_STEP_SECONDS * k;
-      if (total + delay > budget + 1e-9) break;
+      // the last step is cut to what is left of the budget, so that the last try is at its end
+      const delay = Math.min(RETRY_STEP_SECONDS * k, budget - total);
+      if (delay < MIN_RETRY_SECONDS) break;
       delays.push(delay);
       total += delay;
     }
