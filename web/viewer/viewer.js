@@ -91,10 +91,13 @@ player.setSpeed(Number(params.get('speed') || 1));
 const labels = new Map(); // rig id -> CSS2DObject
 
 // The error banner: one line per distinct message, a repeat adds a count to its line (a failing
-// manifest poll is one line, not one per poll). At most MAX_ERROR_LINES lines; when full, the
-// oldest manifest line goes first, so that segment and rig errors stay visible.
+// manifest poll is one line, not one per poll). At most MAX_ERROR_LINES lines. When full, a new
+// segment or rig error takes the place of the oldest manifest line, so those stay visible; a new
+// manifest line is only counted below the list (evicting older manifest lines would churn: a
+// manifest reporting 60 problems on every poll would replace lines forever and count none).
 const MAX_ERROR_LINES = 50;
 const errorLines = new Map(); // message -> {message, kind, count, li}
+let errorsNotShown = 0;
 
 function errorText(line) {
   return line.count > 1 ? `${line.message} (×${line.count})` : line.message;
@@ -102,24 +105,39 @@ function errorText(line) {
 
 function showError(message, kind = 'segment') {
   let line = errorLines.get(message);
+  if (!line && errorLines.size >= MAX_ERROR_LINES && !dropErrorLineFor(kind)) {
+    errorsNotShown++;
+    $('errors-more').textContent = `${errorsNotShown} more not shown`;
+    $('errors-more').hidden = false;
+    return;
+  }
   if (line) line.count++;
   else {
     line = { message, kind, count: 1, li: document.createElement('li') };
     errorLines.set(message, line);
     $('errors-list').appendChild(line.li);
-    if (errorLines.size > MAX_ERROR_LINES) dropErrorLine();
   }
   line.li.textContent = errorText(line);
   $('errors').hidden = false;
 }
 
-function dropErrorLine() {
+// Frees a line for a new error of `kind`: the oldest manifest line, else (not for a manifest
+// error) the oldest line. False when nothing may go.
+function dropErrorLineFor(kind) {
   const lines = [...errorLines.values()];
-  const victim = lines.find((l) => l.kind === 'manifest') ?? lines[0];
+  const victim = kind === 'manifest' ? null : lines.find((l) => l.kind === 'manifest') ?? lines[0];
+  if (!victim) return false;
   victim.li.remove();
   errorLines.delete(victim.message);
+  return true;
 }
-$('errors-close').addEventListener('click', () => { $('errors').hidden = true; $('errors-list').textContent = ''; errorLines.clear(); });
+$('errors-close').addEventListener('click', () => {
+  $('errors').hidden = true;
+  $('errors-list').textContent = '';
+  $('errors-more').hidden = true;
+  errorLines.clear();
+  errorsNotShown = 0;
+});
 
 function describe(err) {
   const where = err.url ? `${decodeURIComponent(new URL(err.url, location.href).pathname.split('/').pop())}: ` : '';
