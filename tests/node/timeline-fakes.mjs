@@ -49,7 +49,7 @@ export function ballRig(id, startFrame, endFrame, y = 1) {
 export function fakeLoader(segments = new Map()) {
   const loads = [];
   return {
-    segments, loads, maxSegmentBytes: 1 << 20,
+    segments, loads, maxSegmentBytes: 1 << 26,
     async loadAsync(url, onProgress, init = {}) {
       const path = new URL(url).pathname;
       loads.push({ path, cache: init.cache });

@@ -212,3 +212,14 @@ test('the retry schedule uses its whole budget: the last try is at its end', asy
   t.targetLatencyOption = 3;
   assert.deepEqual(t.retrySchedule(), [0.25, 0.5, 0.75]);
 });
+
+test('a live manifest at the 100 000 entry limit opens and refreshes', async () => {
+  const many = liveSegments(100000, 1);
+  net = fakeFetch(new Map([['/live/manifest.json', manifestText(many)]]));
+  const t = timeline(fakeLoader());
+  const problems = collect(t, 'manifesterror');
+  await t.open(MANIFEST);
+  await t.refresh();
+  assert.equal(t.endFrame, 99999);
+  assert.deepEqual(problems, []);
+});

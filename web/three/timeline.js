@@ -347,7 +347,7 @@ export class SegmentTimeline extends EventTarget {
     if (m.targetLatency) this.targetLatency = m.targetLatency;
     if (m.push) this.pushUrl = m.push;
     if (m.stream !== null) this.streamId = m.stream;
-    if (m.segments.length) this._manifestEndFrame = Math.max(...m.segments.map((s) => s.endFrame));
+    if (m.segments.length) this._manifestEndFrame = newestFrame(m.segments);
     for (const s of m.segments) this._addEntry(s);
     for (const p of m.problems) {
       this.dispatchEvent(new CustomEvent('manifesterror', { detail: { error: new ManifestError(p.path, p.message) } }));
@@ -446,7 +446,7 @@ export class SegmentTimeline extends EventTarget {
   // A sliding window drops old entries but never moves its newest frame back.
   _restartReason(m) {
     if (m.stream !== null && this.streamId !== null && m.stream !== this.streamId) return `stream changed from ${this.streamId} to ${m.stream}`;
-    const newest = m.segments.length ? Math.max(...m.segments.map((s) => s.endFrame)) : null;
+    const newest = m.segments.length ? newestFrame(m.segments) : null;
     if (newest !== null && this._manifestEndFrame !== null && newest < this._manifestEndFrame) {
       return `newest frame moved back from ${this._manifestEndFrame} to ${newest}`;
     }
@@ -488,6 +488,13 @@ function distance(entry, frame) {
   if (frame < entry.startFrame) return entry.startFrame - frame + 0.5;
   if (frame > entry.endFrame) return 4 * (frame - entry.endFrame) + 1;
   return 0;
+}
+
+// The largest endFrame of a manifest's segments (a loop: 100 000 arguments would overflow a spread).
+function newestFrame(segments) {
+  let newest = -Infinity;
+  for (const s of segments) if (s.endFrame > newest) newest = s.endFrame;
+  return newest;
 }
 
 // A manifest is small JSON with a "segments" array and no "rigs": parse only candidates.
