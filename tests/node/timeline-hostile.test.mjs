@@ -223,3 +223,18 @@ test('a live manifest at the 100 000 entry limit opens and refreshes', async () 
   assert.equal(t.endFrame, 99999);
   assert.deepEqual(problems, []);
 });
+
+test('a segment with thousands of broken rigs reports 64 of them and a summary', async () => {
+  net = fakeFetch(new Map([['/live/manifest.json', manifestText([['seg-0.json', 0, 29]], { type: 'recorded', endList: true })]]));
+  const loader = fakeLoader();
+  const broken = Array.from({ length: 5000 }, (_, i) => ({ id: `r${i}`, path: `rigs[${i + 1}]`, code: 'BASE64_INVALID', message: 'bad' }));
+  loader.segments.set('/live/seg-0.json', () => ballSegment(0, 29, ['a'], { rigErrors: [...broken, null, 7] }));
+  const t = timeline(loader);
+  const rigErrors = collect(t, 'rigerror');
+  await t.open(MANIFEST);
+  await t.ensure(0);
+  assert.equal(rigErrors.length, 65);
+  assert.equal(rigErrors[64].code, 'TOO_MANY_ERRORS');
+  assert.match(rigErrors[64].message, /^4938 more broken rigs/);
+  assert.ok(t.rigsAt(0).has('a'));
+});

@@ -13,6 +13,7 @@ const MAX_LIVE_ENTRIES = 3600; // entries kept behind a live playhead (an hour o
 const MAX_OVERLAP = 8;
 const RETRY_STEP_SECONDS = 0.25;  // live 404 retries wait 0.25 s, 0.5 s, 0.75 s, ...
 const MIN_RETRY_SECONDS = 0.05;   // a shorter rest of the retry budget is not worth another request
+const MAX_RIG_ERRORS_REPORTED = 64; // per segment: a segment of 10 000 broken rigs is one summary more
 const MAX_POLL_BACKOFF_SECONDS = 4; // failed manifest polls back off up to this (a restarted server is found soon)
 
 export class SegmentTimeline extends EventTarget {
@@ -266,8 +267,8 @@ export class SegmentTimeline extends EventTarget {
 
   /** Seconds between the retries of a live segment that answers 404 (announced before its
    *  upload completed): growing steps whose sum stays within `retrySeconds` (default half the
-   *  target latency; the last step is cut to end there), at most `liveRetries` of them. After the last one the segment is a gap,
-   *  reported once, and playback goes on with the next. */
+   *  target latency; the last step is cut to end there), at most `liveRetries` of them. After
+   *  the last one the segment is a gap, reported once, and playback goes on with the next. */
   retrySchedule() {
     const budget = this.retrySeconds ?? this.liveTargetLatency() / 2;
     const delays = [];
@@ -317,12 +318,17 @@ export class SegmentTimeline extends EventTarget {
   _reportRigErrors(entry, segment) {
     if (entry.rigErrorsReported || !Array.isArray(segment.rigErrors)) return;
     entry.rigErrorsReported = true;
-    for (const problem of segment.rigErrors.slice(0, this.loader.maxRigErrors ?? 64)) {
+    const where = { url: entry.url, startFrame: entry.startFrame, endFrame: entry.endFrame };
+    for (const problem of segment.rigErrors.slice(0, MAX_RIG_ERRORS_REPORTED)) {
       const p = problem && typeof problem === 'object' ? problem : {};
-      const detail = { url: entry.url, startFrame: entry.startFrame, endFrame: entry.endFrame,
-        id: p.id === undefined ? null : String(p.id), path: String(p.path ?? ''), code: String(p.code ?? 'INTERNAL'),
-        message: String(p.message ?? problem) };
+      const detail = { ...where, id: p.id === undefined || p.id === null ? null : String(p.id),
+        path: String(p.path ?? ''), code: String(p.code ?? 'INTERNAL'), message: String(p.message ?? problem) };
       this.dispatchEvent(new CustomEvent('rigerror', { detail }));
+    }
+    const more = segment.rigErrors.length - MAX_RIG_ERRORS_REPORTED;
+    if (more > 0) {
+      this.dispatchEvent(new CustomEvent('rigerror', { detail: { ...where, id: null, path: '', code: 'TOO_MANY_ERRORS',
+        message: `${more} more broken rigs in this segment not listed` } }));
     }
   }
 
@@ -360,8 +366,9 @@ export class SegmentTimeline extends EventTarget {
     }
   }
 
-  // Entries that no frame's lookup reaches (more than maxOverlap entries start at or before
-  // theirs and cover it) are never fetched; reported once, so that no limit is reached silently.
+  // Entries that no frame's lookup reaches (maxOverlap or more entries with the same startFrame
+  // are listed after them: entriesAt never scans back that far) are never fetched; reported once,
+  // so that no limit is reached silently.
   _markShadowed() {
     const list = this.entries;
     let groupEnd = list.length - 1, newly = 0, frame = null;
