@@ -3,7 +3,7 @@
 // motion metrics; timeline controls like the viewer's (play, pause, seek, speed, live badge).
 // Give it an element and a source: `new RigDashboard(element).load('/match/manifest.json')`.
 import { createDecoder } from 'rigstream';
-import { liveControl } from '../three/player.js';
+import { liveControl } from '../three/live.js';
 import { MatchFeed } from './feed.js';
 import { PitchView, convexHull } from './pitch.js';
 import { RigTable } from './table.js';

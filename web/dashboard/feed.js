@@ -10,8 +10,8 @@
 //     never recomputed in JavaScript (docs/dashboard.md, "What the numbers are").
 // Events: 'segment' (one more ingested), 'progress', 'error' ({detail: {error, url}}), 'ended',
 // 'restart' (a live stream started again at lower frames: everything was reset), 'stalled'.
-import { parseManifest, looksLikeManifest } from '../three/manifest.js';
-import { fetchBytes } from '../three/loader.js';
+import { parseManifest, sniffManifest, newestFrame, restartReason } from '../three/manifest.js';
+import { fetchBytes } from '../three/fetch.js';
 
 /** The per-rig figures kept after every segment (names as in the metrics JSON, plus the sum of
  *  the run and sprint bands, the "high-speed distance" of physical reports). */
@@ -45,6 +45,7 @@ export class MatchFeed extends EventTarget {
     this.ended = false;
     this.stalled = false;
     this.targetLatency = null;
+    this.streamId = null;     // the manifest's `stream`, when it has one
     this.entries = [];        // manifest entries in frame order: {url, startFrame, endFrame, state}
     this.segments = [];       // ingested: {startFrame, endFrame, rigs: Map id -> track, rigTable, teamTable}
     this.rigIds = [];         // every rig seen, in order of first appearance (rows of rigTable)
@@ -85,7 +86,7 @@ export class MatchFeed extends EventTarget {
   get startFrame() { return this.segments.length ? this.segments[0].startFrame : null; }
   get endFrame() { return this.segments.length ? this.segments[this.segments.length - 1].endFrame : null; }
   /** Last frame the source lists (live: the live edge as of the last manifest). */
-  get listedEndFrame() { return this.entries.length ? this.entries[this.entries.length - 1].endFrame : null; }
+  get listedEndFrame() { return newestFrame(this.entries); }
   get loadedCount() { return this._cursor; }
   get totalCount() { return this.entries.length; }
 
@@ -229,7 +230,7 @@ export class MatchFeed extends EventTarget {
     const attempts = this.live ? Math.max(1, this.options.liveRetries) : 1;
     for (let attempt = 1; ; attempt++) {
       try {
-        return await this._fetch(entry.url, 'default');
+        return await this._fetch(entry.url, this._revalidate ? 'no-cache' : 'default');
       } catch (error) {
         // A live segment listed before its upload ends answers 404 for a moment: try again soon.
         if (attempt >= attempts || !/^HTTP_404$/.test(error.code) || this._closed) throw error;
@@ -333,6 +334,7 @@ export class MatchFeed extends EventTarget {
 
   _applyManifest(m) {
     this.fps = m.fps ?? this.fps;
+    if (m.stream !== null) this.streamId = m.stream;
     this.targetLatency = m.targetLatency ?? this.targetLatency;
     this.live = m.live;
     this.ended = !m.live;
@@ -369,15 +371,17 @@ export class MatchFeed extends EventTarget {
     if (!this._closed && this.live) this._schedulePoll();
   }
 
-  // A live stream that starts again lists only frames before those already listed.
+  // The player's rule (manifest.js): a new stream id, the newest frame moving back, or a known
+  // segment URL with another frame range.
   _isRestart(m) {
-    const known = this.listedEndFrame;
-    if (known === null || !m.segments.length) return false;
-    return m.segments[m.segments.length - 1].endFrame < known - this.fps;
+    const byUrl = new Map(this.entries.map((e) => [e.url, e]));
+    return restartReason({ streamId: this.streamId, endFrame: this.listedEndFrame, rangeOf: (url) => byUrl.get(url) ?? null }, m) !== null;
   }
 
   _restart() {
     this._generation++;
+    this._revalidate = true;   // a restarted writer may reuse names that caches hold as immutable
+    this._endedSent = false;
     this.entries = [];
     this.segments = [];
     this.rigIds = [];
@@ -412,17 +416,4 @@ function sampleTrack(track, frame) {
   const i = Math.floor(t), k = t - i, j = Math.min(i + 1, track.end - track.start);
   const xz = track.xz;
   return [xz[2 * i] + (xz[2 * j] - xz[2 * i]) * k, xz[2 * i + 1] + (xz[2 * j + 1] - xz[2 * i + 1]) * k];
-}
-
-// A manifest is small JSON with a "segments" array and no "rigs": parse only candidates.
-function sniffManifest(bytes) {
-  if (bytes.length > 16 * 1024 * 1024) return null;
-  const text = new TextDecoder().decode(bytes);
-  if (!text.includes('"segments"')) return null;
-  try {
-    const json = JSON.parse(text);
-    return looksLikeManifest(json) ? json : null;
-  } catch {
-    return null;
-  }
 }

@@ -76,3 +76,41 @@ function safeUrl(uri, base) {
     return null;
   }
 }
+
+/** The largest endFrame of a manifest's segments, or null for none (a loop: 100 000 arguments
+ *  would overflow a spread). */
+export function newestFrame(segments) {
+  let newest = null;
+  for (const s of segments) if (newest === null || s.endFrame > newest) newest = s.endFrame;
+  return newest;
+}
+
+/** The parsed JSON of `bytes` when they are a manifest, else null (a segment, or not JSON): a
+ *  manifest is small JSON with a "segments" array and no "rigs", so only candidates are parsed. */
+export function sniffManifest(bytes) {
+  if (bytes.length > 16 * 1024 * 1024) return null;
+  const text = new TextDecoder().decode(bytes);
+  if (!text.includes('"segments"')) return null;
+  let json;
+  try { json = JSON.parse(text); } catch { return null; }
+  return looksLikeManifest(json) ? json : null;
+}
+
+/**
+ * Why the parsed manifest `m` is a new stream rather than the next state of the one a client
+ * follows (docs/manifest.md, "Restarts"), or null when it is not. `known`: {streamId (or null),
+ * endFrame (newest frame listed so far, or null), rangeOf(url) -> {startFrame, endFrame} | null}.
+ * A sliding window drops old entries but never moves its newest frame back.
+ */
+export function restartReason(known, m) {
+  if (m.stream !== null && known.streamId !== null && m.stream !== known.streamId) return `stream changed from ${known.streamId} to ${m.stream}`;
+  const newest = newestFrame(m.segments);
+  if (newest !== null && known.endFrame !== null && newest < known.endFrame) return `newest frame moved back from ${known.endFrame} to ${newest}`;
+  for (const s of m.segments) {
+    const range = known.rangeOf(s.url);
+    if (range && (range.startFrame !== s.startFrame || range.endFrame !== s.endFrame)) {
+      return `${s.url} now covers frames ${s.startFrame}-${s.endFrame} instead of ${range.startFrame}-${range.endFrame}`;
+    }
+  }
+  return null;
+}

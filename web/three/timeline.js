@@ -4,8 +4,8 @@
 // manifests follows the growing list (polling plus an optional Server-Sent Events push channel).
 // Sampling reads only cached, fully decoded segments, so a late, missing or corrupt segment can
 // leave a gap but never corrupts other frames.
-import { fetchBytes } from './loader.js';
-import { parseManifest, looksLikeManifest, ManifestError } from './manifest.js';
+import { fetchBytes } from './fetch.js';
+import { parseManifest, ManifestError, sniffManifest, newestFrame, restartReason } from './manifest.js';
 
 const MAX_LIVE_ENTRIES = 3600; // entries kept behind a live playhead (an hour of 1 s segments)
 // At most this many entries are looked at for one frame (entriesAt scans that far back, so that a
@@ -449,21 +449,11 @@ export class SegmentTimeline extends EventTarget {
     this.update(this._lastFrame);
   }
 
-  // Why manifest `m` is a new stream rather than the next state of this one (null: it is not).
-  // A sliding window drops old entries but never moves its newest frame back.
+  // Why manifest `m` is a new stream rather than the next state of this one (null: it is not):
+  // the rule of manifest.js, against what this timeline knows.
   _restartReason(m) {
-    if (m.stream !== null && this.streamId !== null && m.stream !== this.streamId) return `stream changed from ${this.streamId} to ${m.stream}`;
-    const newest = m.segments.length ? newestFrame(m.segments) : null;
-    if (newest !== null && this._manifestEndFrame !== null && newest < this._manifestEndFrame) {
-      return `newest frame moved back from ${this._manifestEndFrame} to ${newest}`;
-    }
-    for (const s of m.segments) {
-      const known = this._byUrl.get(s.url);
-      if (known && (known.startFrame !== s.startFrame || known.endFrame !== s.endFrame)) {
-        return `${s.url} now covers frames ${s.startFrame}-${s.endFrame} instead of ${known.startFrame}-${known.endFrame}`;
-      }
-    }
-    return null;
+    return restartReason({ streamId: this.streamId, endFrame: this._manifestEndFrame,
+      rangeOf: (url) => this._byUrl.get(url) ?? null }, m);
   }
 
   // Forgets the old stream (entries, decoded segments) and opens `m` as a new one. Its segments
@@ -495,21 +485,4 @@ function distance(entry, frame) {
   if (frame < entry.startFrame) return entry.startFrame - frame + 0.5;
   if (frame > entry.endFrame) return 4 * (frame - entry.endFrame) + 1;
   return 0;
-}
-
-// The largest endFrame of a manifest's segments (a loop: 100 000 arguments would overflow a spread).
-function newestFrame(segments) {
-  let newest = -Infinity;
-  for (const s of segments) if (s.endFrame > newest) newest = s.endFrame;
-  return newest;
-}
-
-// A manifest is small JSON with a "segments" array and no "rigs": parse only candidates.
-function sniffManifest(bytes) {
-  if (bytes.length > 16 * 1024 * 1024) return null;
-  const text = new TextDecoder().decode(bytes);
-  if (!text.includes('"segments"')) return null;
-  let json;
-  try { json = JSON.parse(text); } catch { return null; }
-  return looksLikeManifest(json) ? json : null;
 }
