@@ -78,11 +78,11 @@ test('a symlink out of a served folder is refused', async () => {
   assert.equal((await get('/examples/data/rec/escape.json')).status, 404);
 });
 
-test('cache headers: long for segments, no-cache for manifests, ETag revalidation', async () => {
-  assert.equal((await get('/examples/data/rec/seg-0.json')).headers.get('cache-control'), 'public, max-age=86400');
+test('cache headers: immutable live segments, revalidated recordings and manifests, ETag revalidation', async () => {
+  assert.equal((await get('/examples/data/rec/seg-0.json')).headers.get('cache-control'), 'public, max-age=60, must-revalidate');
   assert.equal((await get('/examples/data/live/seg-0.json')).headers.get('cache-control'), 'public, max-age=31536000, immutable');
   const m = await get('/examples/data/live/manifest.json');
-  assert.equal(m.headers.get('cache-control'), 'no-cache');
+  assert.equal(m.headers.get('cache-control'), 'public, max-age=1');
   assert.equal((await get('/examples/data/rec/manifest.json')).headers.get('cache-control'), 'no-cache');
   const again = await get('/examples/data/live/manifest.json', { headers: { 'If-None-Match': m.headers.get('etag') } });
   assert.equal(again.status, 304);

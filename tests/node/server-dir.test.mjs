@@ -207,7 +207,7 @@ test('a CLI without the manifest command: 501 naming what to rebuild; no CLI at 
 test('/dir/ serves its manifest and only the files it lists, once the watcher wrote it', async () => {
   const manifest = await get(port, '/dir/manifest.json');
   assert.equal(manifest.status, 200);
-  assert.equal(manifest.headers['cache-control'], 'no-cache');
+  assert.equal(manifest.headers['cache-control'], 'public, max-age=1', 'a live manifest: caches may keep it a second');
   assert.equal(JSON.parse(manifest.body).push, '/events?path=%2Fdir%2Fmanifest.json', 'a live manifest gets its push channel');
   assert.equal((await get(port, '/dir/')).body, manifest.body);
   assert.equal((await get(port, '/dir/seg_0.json')).status, 200);

@@ -126,12 +126,13 @@ test('only the intended folders: sources, builds, tools, dotfiles and the reposi
   }
 });
 
-test('unknown and unsafe methods are 405 with Allow: GET, HEAD', async () => {
-  for (const method of ['POST', 'PUT', 'DELETE', 'PATCH', 'OPTIONS', 'TRACE', 'PROPFIND', 'MKCOL']) {
+test('unknown and unsafe methods are 405 with Allow: GET, HEAD, OPTIONS', async () => {
+  for (const method of ['POST', 'PUT', 'DELETE', 'PATCH', 'TRACE', 'PROPFIND', 'MKCOL']) {
     const res = await get('/examples/data/clips/seg.json', method);
     assert.equal(res.status, 405, method);
-    assert.equal(res.headers.allow, 'GET, HEAD', method);
+    assert.equal(res.headers.allow, 'GET, HEAD, OPTIONS', method);
   }
+  assert.equal((await get('/examples/data/clips/seg.json', 'OPTIONS')).status, 204, 'OPTIONS (CORS preflight)');
   // A method HTTP does not define never reaches the handler: node's parser answers 400.
   assert.equal((await get('/examples/data/clips/seg.json', 'FOO')).status, 400);
   const put = await raw('PUT /examples/data/clips/new.json HTTP/1.1\r\nContent-Length: 5', 'hello');

@@ -1,7 +1,8 @@
 // The rigstream development server: plain node:http, no dependencies. Serves only the folders the
 // viewer needs (web/, dist/, node_modules/three/, examples/data/), with correct MIME types
-// (application/wasm), ETags, cache headers (long for segments, no-cache for manifests, immutable
-// for live segments), CORS for data and the package, a strict CSP on the viewer page, bare module
+// (application/wasm), ETags and conditional requests, single byte ranges, cache headers (immutable
+// live segments, a one-second live manifest, revalidated recordings; docs/manifest.md), CORS for
+// data, the package and every error, CORS preflight, a strict CSP on the viewer page, bare module
 // specifiers ("three", "rigstream") rewritten to URLs so no inline import map is needed, and a
 // Server-Sent Events channel that announces changes of live manifests. Folder URLs (ending in /)
 // answer the folder's manifest, or one made by `rigstream manifest` when it has none; a producer's
@@ -11,8 +12,12 @@ import fs from 'node:fs';
 import fsp from 'node:fs/promises';
 import path from 'node:path';
 import crypto from 'node:crypto';
+import { pipeline } from 'node:stream';
 import { FolderManifests, ManifestListing } from './folder.mjs';
 import { hasDotSegment, isManifestName, realInside } from './paths.mjs';
+import { notModified, requestedRange } from './conditional.mjs';
+import { EventHub } from './events.mjs';
+import { ALLOWED_METHODS, CORS_HEADERS, PREFLIGHT_HEADERS, notFound, sendText } from './responses.mjs';
 
 export { isManifestName };
 
@@ -27,10 +32,11 @@ const MIME = {
   '.txt': 'text/plain; charset=utf-8', '.md': 'text/markdown; charset=utf-8', '.bvh': 'text/plain; charset=utf-8',
   '.ico': 'image/x-icon',
 };
-const MAX_SSE_CLIENTS = 200;
 const MAX_REWRITE_BYTES = 8 * 1024 * 1024;
 const FOLDER_READY_WAIT_MS = 15000;  // a request waits this long for the watcher's first manifest
-const TEXT = 'text/plain; charset=utf-8';
+// A live manifest changes every segment: caches may answer it for this long (seconds) before
+// revalidating, so an edge cache asks the origin about once a second whatever the audience.
+export const LIVE_MANIFEST_MAX_AGE = 1;
 
 /**
  * @param options {root: repository root (required), dataDir: folder served at /examples/data/
@@ -41,8 +47,13 @@ const TEXT = 'text/plain; charset=utf-8';
  *     maxFolderSegments (default MAX_MANIFEST_SEGMENTS) bound that,
  *   folder: {dir, urlPath = '/dir/', label, ready(timeoutMs): Promise<boolean>} a producer's
  *     folder whose DIR/manifest.json a watcher writes (LiveFolder): served at urlPath, only the
- *     files its manifest lists, once ready() (the watcher's first manifest) resolves true}
- * @returns an http.Server (not listening yet) with `.close()` also ending SSE streams.
+ *     files its manifest lists, once ready() (the watcher's first manifest) resolves true},
+ *   trustProxy: addresses of reverse proxies (e.g. ['127.0.0.1'] for tools/nginx-cache.sh) whose
+ *     X-Real-IP header names the client, for the per-client cap of event streams (default none),
+ *   maxEventStreams (default 200), maxEventStreamsPerClient (default 8),
+ *   headersTimeoutMs: time a client has to send its request headers (default 20000; slowloris)}
+ * @returns an http.Server (not listening yet) with `.close()` also ending SSE streams, and
+ *   `.events` (its EventHub).
  */
 export function createRigServer(options) {
   const root = path.resolve(options.root);
@@ -61,33 +72,34 @@ export function createRigServer(options) {
   const csp = options.csp ?? VIEWER_CSP;
   const log = options.log ?? null;
   const specifiers = bareSpecifierMap(root);
-  const sse = new SseHub(mounts);
+  const events = new EventHub(mounts, { maxStreams: options.maxEventStreams, maxStreamsPerClient: options.maxEventStreamsPerClient });
+  const trustedProxies = new Set(options.trustProxy ?? []);
   const folderManifests = options.cli ? new FolderManifests({ cli: options.cli, timeoutMs: options.folderTimeoutMs,
     maxSegments: options.maxFolderSegments, log }) : null;
 
   const server = http.createServer((req, res) => {
     handle(req, res).catch((err) => {
       if (log) log(`error ${req.url}: ${err.stack || err}`);
-      if (!res.headersSent) send(res, 500, 'text/plain; charset=utf-8', 'internal error\n');
+      if (!res.headersSent) sendText(res, 500, 'internal error\n');
       else res.destroy();
     });
   });
 
   async function handle(req, res) {
-    if (req.method !== 'GET' && req.method !== 'HEAD') {
-      res.setHeader('Allow', 'GET, HEAD');
-      return send(res, 405, 'text/plain; charset=utf-8', 'method not allowed\n');
+    if (req.method !== 'GET' && req.method !== 'HEAD' && req.method !== 'OPTIONS') {
+      return sendText(res, 405, 'method not allowed\n', { Allow: ALLOWED_METHODS });
     }
     let url;
-    try { url = new URL(req.url, 'http://localhost'); } catch { return send(res, 400, 'text/plain; charset=utf-8', 'bad request\n'); }
+    try { url = new URL(req.url, 'http://localhost'); } catch { return sendText(res, 400, 'bad request\n'); }
     let pathname;
-    try { pathname = decodeURIComponent(url.pathname); } catch { return send(res, 400, 'text/plain; charset=utf-8', 'bad request\n'); }
-    if (pathname.includes('\0') || pathname.includes('\\')) return send(res, 400, TEXT, 'bad request\n');
+    try { pathname = decodeURIComponent(url.pathname); } catch { return sendText(res, 400, 'bad request\n'); }
+    if (pathname.includes('\0') || pathname.includes('\\')) return sendText(res, 400, 'bad request\n');
     if (log) log(`${req.method} ${req.url}`);
+    if (req.method === 'OPTIONS') return answerOptions(res, pathname);
     if (pathname === '/' && folder && !url.searchParams.has('src')) return redirect(res, `/?${withSrc(url.searchParams, `${folder.urlPath}manifest.json`)}`);
     if (pathname === '/' || pathname === '/index.html') return serveFile(req, res, path.join(root, 'web', 'viewer', 'index.html'), mounts[0], '/');
     if (pathname === '/live') return redirect(res, '/?src=/examples/data/live/manifest.json');
-    if (pathname === '/events') return sse.open(req, res, url.searchParams.get('path'));
+    if (pathname === '/events') return events.open(req, res, url.searchParams.get('path'), clientAddress(req));
     if (pathname === '/sources.json') return sendJson(res, await listSources(mounts[3].dir, folder));
     const normal = path.posix.normalize(pathname);
     const mount = mounts.find((m) => normal.startsWith(m.prefix));
@@ -96,6 +108,22 @@ export function createRigServer(options) {
     if (normal.endsWith('/') && mount.kind === 'data') return serveFolderUrl(req, res, mount, normal);
     const file = path.join(mount.dir, ...normal.slice(mount.prefix.length).split('/'));
     return serveFile(req, res, file, mount, normal);
+  }
+
+  // OPTIONS: a CORS preflight is allowed where responses carry CORS (data, package, events).
+  function answerOptions(res, pathname) {
+    const normal = path.posix.normalize(pathname);
+    const mount = mounts.find((m) => normal.startsWith(m.prefix));
+    const cors = pathname === '/events' || pathname === '/sources.json' || (mount && mount.kind !== 'app');
+    res.writeHead(204, { Allow: ALLOWED_METHODS, ...(cors ? PREFLIGHT_HEADERS : {}), 'Content-Length': 0 });
+    res.end();
+  }
+
+  // The address event streams are counted under: the peer, or what a trusted proxy says it is.
+  function clientAddress(req) {
+    const peer = req.socket.remoteAddress ?? '';
+    const forwarded = req.headers['x-real-ip'];
+    return trustedProxies.has(peer) && typeof forwarded === 'string' && forwarded.length <= 64 ? forwarded : peer;
   }
 
   // A folder URL under the data root: its manifest.json, else a manifest made from its files.
@@ -108,17 +136,16 @@ export function createRigServer(options) {
     const result = await folderManifests.get(dir, await fsp.realpath(mount.dir));
     if (result.status !== 200) {
       if (log) log(`folder ${normal}: ${result.status} ${result.message}`);
-      return send(res, result.status, TEXT, `${normal}: ${result.message}\n`);
+      return sendText(res, result.status, `${normal}: ${result.message}\n`);
     }
-    return sendBody(req, res, result.body, { 'Content-Type': MIME['.json'], 'Cache-Control': 'no-cache', 'Access-Control-Allow-Origin': '*' });
+    return sendBody(req, res, result.body, { 'Content-Type': MIME['.json'], 'Cache-Control': 'no-cache', ...CORS_HEADERS });
   }
 
   // The --dir folder: nothing before the watcher's manifest is there, then only what it lists
   // (complete files), so a file still being written is never served.
   async function serveProducerFolder(req, res, mount, normal) {
     if (!(await folder.ready(FOLDER_READY_WAIT_MS))) {
-      res.setHeader('Retry-After', '1');
-      return send(res, 503, TEXT, `${folder.urlPath}: the folder's manifest is not written yet (rigstream manifest --watch: see the server's messages)\n`);
+      return sendText(res, 503, `${folder.urlPath}: the folder's manifest is not written yet (rigstream manifest --watch: see the server's messages)\n`, { 'Retry-After': '1' });
     }
     const manifestFile = path.join(mount.dir, 'manifest.json');
     if (normal === mount.prefix || normal === `${mount.prefix}manifest.json`) return serveFile(req, res, manifestFile, mount, `${mount.prefix}manifest.json`);
@@ -133,34 +160,45 @@ export function createRigServer(options) {
     const stat = await fsp.stat(real);
     if (!stat.isFile()) return notFound(res);
     const ext = path.extname(real).toLowerCase();
-    const type = MIME[ext] ?? 'application/octet-stream';
-    const headers = { 'Content-Type': type, 'X-Content-Type-Options': 'nosniff' };
+    const headers = { 'Content-Type': MIME[ext] ?? 'application/octet-stream', 'X-Content-Type-Options': 'nosniff',
+      'Last-Modified': stat.mtime.toUTCString() };
     if (ext === '.html') headers['Content-Security-Policy'] = csp;
-    if (mount.kind !== 'app') headers['Access-Control-Allow-Origin'] = '*';
+    if (mount.kind !== 'app') Object.assign(headers, CORS_HEADERS);
     const manifest = (mount.kind === 'data' || mount.kind === 'folder') && isManifestName(real);
-    headers['Cache-Control'] = cacheControl(mount, urlPath, manifest);
+    if (manifest) {
+      const { body, live } = await manifestBody(real, urlPath);
+      return sendBody(req, res, body, { ...headers, 'Cache-Control': manifestCacheControl(live) });
+    }
+    headers['Cache-Control'] = cacheControl(mount, urlPath);
+    if ((ext === '.js' || ext === '.mjs') && mount.kind !== 'data' && stat.size <= MAX_REWRITE_BYTES) {
+      return sendBody(req, res, Buffer.from(rewriteBareImports(await fsp.readFile(real, 'utf8'), specifiers)), headers);
+    }
+    headers.ETag = `"${stat.size.toString(36)}-${Math.floor(stat.mtimeMs).toString(36)}"`;
+    return sendFileBytes(req, res, real, stat, headers);
+  }
 
-    let body = null;
-    if (manifest) body = await manifestBody(real, urlPath);
-    else if ((ext === '.js' || ext === '.mjs') && mount.kind !== 'data' && stat.size <= MAX_REWRITE_BYTES) {
-      body = Buffer.from(rewriteBareImports(await fsp.readFile(real, 'utf8'), specifiers));
-    }
-    headers['Last-Modified'] = stat.mtime.toUTCString();
-    if (body) return sendBody(req, res, body, headers);
-    const etag = `"${stat.size.toString(36)}-${Math.floor(stat.mtimeMs).toString(36)}"`;
-    headers.ETag = etag;
-    if (req.headers['if-none-match'] === etag) {
-      res.writeHead(304, headers);
-      return res.end();
-    }
-    headers['Content-Length'] = stat.size;
-    res.writeHead(200, headers);
-    if (req.method === 'HEAD') return res.end();
-    fs.createReadStream(real).on('error', () => res.destroy()).pipe(res);
+  // A file as it is on disk, whole or one byte range of it. The read stream is destroyed when
+  // the client goes away (pipeline), so an aborted download never keeps its file open.
+  function sendFileBytes(req, res, real, stat, headers) {
+    if (notModified(req.headers, headers.ETag, stat.mtime)) return sendNotModified(res, headers);
+    headers['Accept-Ranges'] = 'bytes';
+    const range = req.method === 'GET' ? requestedRange(req.headers, stat.size, headers.ETag, stat.mtime) : null;
+    if (range === 'unsatisfiable') return sendText(res, 416, 'range not satisfiable\n', { 'Content-Range': `bytes */${stat.size}` });
+    const { start, end } = range ?? { start: 0, end: stat.size - 1 };
+    if (range) headers['Content-Range'] = `bytes ${start}-${end}/${stat.size}`;
+    headers['Content-Length'] = Math.max(0, end - start + 1);
+    res.writeHead(range ? 206 : 200, headers);
+    if (req.method === 'HEAD' || stat.size === 0) return res.end();
+    pipeline(fs.createReadStream(real, { start, end }), res, (err) => {
+      if (err && log && err.code !== 'ERR_STREAM_PREMATURE_CLOSE') log(`error ${req.url}: ${err.message}`);
+    });
+    return undefined;
   }
 
   const close = server.close.bind(server);
-  server.close = (cb) => { sse.closeAll(); server.closeAllConnections?.(); return close(cb); };
+  server.close = (cb) => { events.closeAll(); server.closeAllConnections?.(); return close(cb); };
+  server.headersTimeout = options.headersTimeoutMs ?? 20000;
+  server.events = events;
   return server;
 }
 
@@ -168,12 +206,19 @@ export function createRigServer(options) {
 function sendBody(req, res, body, headers) {
   const etag = `"${crypto.createHash('sha1').update(body).digest('base64url')}"`;
   const all = { 'X-Content-Type-Options': 'nosniff', ...headers, ETag: etag };
-  if (req.headers['if-none-match'] === etag) {
-    res.writeHead(304, all);
-    return res.end();
-  }
+  if (notModified(req.headers, etag, null)) return sendNotModified(res, all);
   res.writeHead(200, { ...all, 'Content-Length': body.length });
   res.end(req.method === 'HEAD' ? undefined : body);
+  return undefined;
+}
+
+// 304 keeps the validators and caching headers of the 200 it stands for, not its body's.
+function sendNotModified(res, headers) {
+  const kept = { ...headers };
+  delete kept['Content-Length'];
+  delete kept['Content-Type'];
+  res.writeHead(304, kept);
+  res.end();
 }
 
 function redirect(res, location) {
@@ -188,26 +233,35 @@ function withSrc(params, src) {
   return query.toString();
 }
 
-function cacheControl(mount, urlPath, manifest) {
-  // A producer's folder: listed files are complete, but a new run may reuse their names.
+// Why each lifetime: live segments are written once under a unique name (the simulator's run
+// folder, docs/manifest.md "Live streams"), so any cache may keep them; recorded examples may be
+// regenerated under the same names, so caches keep them briefly and then revalidate (ETag); a
+// producer's folder may be rewritten by a new run at any time.
+function cacheControl(mount, urlPath) {
   if (mount.kind === 'folder') return 'no-cache';
   if (mount.kind === 'data') {
-    if (manifest) return 'no-cache';
-    // live segments are written once under a unique name; recorded ones may be regenerated
     if (urlPath.startsWith('/examples/data/live/')) return 'public, max-age=31536000, immutable';
-    return 'public, max-age=86400';
+    return 'public, max-age=60, must-revalidate';
   }
   return 'no-cache'; // app and package files: revalidate (ETag) so rebuilds show up at once
 }
 
+// A live manifest may be answered from a cache for a second (see LIVE_MANIFEST_MAX_AGE); recorded
+// and ended ones are always revalidated, so a regenerated recording shows up at once.
+function manifestCacheControl(live) {
+  return live ? `public, max-age=${LIVE_MANIFEST_MAX_AGE}` : 'no-cache';
+}
+
 // A live manifest gets a `push` URL naming this server's SSE channel (unless it has one).
+// Returns {body, live: a live manifest that has not ended}.
 async function manifestBody(file, urlPath) {
   const text = await fsp.readFile(file);
   let json;
-  try { json = JSON.parse(text); } catch { return text; }
-  if (!json || typeof json !== 'object' || json.type !== 'live' || json.endList === true || json.push !== undefined) return text;
+  try { json = JSON.parse(text); } catch { return { body: text, live: false }; }
+  const live = Boolean(json) && typeof json === 'object' && json.type === 'live' && json.endList !== true;
+  if (!live || json.push !== undefined) return { body: text, live };
   json.push = `/events?path=${encodeURIComponent(urlPath)}`;
-  return Buffer.from(JSON.stringify(json));
+  return { body: Buffer.from(JSON.stringify(json)), live };
 }
 
 /** The streams under the data folder, for the viewer's source menu: the --dir folder, the
@@ -235,17 +289,8 @@ async function listSources(dataDir, folder) {
 function sendJson(res, value) {
   const body = JSON.stringify(value);
   res.writeHead(200, { 'Content-Type': 'application/json; charset=utf-8', 'Content-Length': Buffer.byteLength(body),
-    'Cache-Control': 'no-cache', 'X-Content-Type-Options': 'nosniff' });
+    'Cache-Control': 'no-cache', 'X-Content-Type-Options': 'nosniff', ...CORS_HEADERS });
   res.end(body);
-}
-
-function notFound(res) {
-  send(res, 404, 'text/plain; charset=utf-8', 'not found\n');
-}
-
-function send(res, status, type, text) {
-  res.writeHead(status, { 'Content-Type': type, 'Content-Length': Buffer.byteLength(text), 'X-Content-Type-Options': 'nosniff' });
-  res.end(text);
 }
 
 // --- bare module specifiers -> URLs (what an import map would do, but allowed under a CSP
@@ -296,72 +341,4 @@ function resolveBare(spec, map) {
   const addon = /^three\/(?:addons|examples\/jsm)\/(.+)$/.exec(spec);
   if (addon && !addon[1].includes('..')) return `/node_modules/three/examples/jsm/${addon[1]}`;
   return null;
-}
-
-// --- Server-Sent Events: one poller per watched manifest, an event to every client on change.
-class SseHub {
-  constructor(mounts) {
-    this.mounts = mounts.filter((m) => m.kind === 'data' || m.kind === 'folder');
-    this.watchers = new Map();
-    this.clients = 0;
-  }
-
-  async open(req, res, urlPath) {
-    const normal = urlPath ? path.posix.normalize(urlPath) : '';
-    const mount = this.mounts.find((m) => normal.startsWith(m.prefix));
-    if (!mount || !isManifestName(normal) || hasDotSegment(normal)) return notFound(res);
-    if (this.clients >= MAX_SSE_CLIENTS) return send(res, 503, TEXT, 'too many event streams\n');
-    const file = path.join(mount.dir, ...normal.slice(mount.prefix.length).split('/'));
-    res.writeHead(200, {
-      'Content-Type': 'text/event-stream; charset=utf-8', 'Cache-Control': 'no-cache',
-      'Access-Control-Allow-Origin': '*', 'X-Content-Type-Options': 'nosniff', Connection: 'keep-alive',
-    });
-    res.write('retry: 1000\n\n');
-    this.clients++;
-    const watcher = this._watcher(file);
-    watcher.clients.add(res);
-    const heartbeat = setInterval(() => res.write(': keep-alive\n\n'), 15000);
-    const done = () => {
-      clearInterval(heartbeat);
-      if (!watcher.clients.delete(res)) return;
-      this.clients--;
-      if (!watcher.clients.size) { clearInterval(watcher.timer); this.watchers.delete(file); }
-    };
-    req.on('close', done);
-    res.on('close', done);
-  }
-
-  _watcher(file) {
-    let w = this.watchers.get(file);
-    if (w) return w;
-    w = { clients: new Set(), stamp: null, timer: null };
-    // Polling, not fs.watch: manifests are replaced by rename, which inotify watchers lose.
-    w.timer = setInterval(async () => {
-      let stat;
-      try { stat = await fsp.stat(file); } catch { return; }
-      const stamp = `${stat.mtimeMs}:${stat.size}:${stat.ino}`;
-      if (stamp === w.stamp) return;
-      const first = w.stamp === null;
-      w.stamp = stamp;
-      if (first) return;
-      let info = {};
-      try {
-        const m = JSON.parse(await fsp.readFile(file, 'utf8'));
-        const last = Array.isArray(m.segments) ? m.segments[m.segments.length - 1] : null;
-        info = { segments: Array.isArray(m.segments) ? m.segments.length : 0, endFrame: last ? last.endFrame : null, endList: m.endList === true };
-      } catch { return; } // half-written manifest (a writer without rename): wait for the next change
-      const message = `event: segment\ndata: ${JSON.stringify(info)}\n\n`;
-      for (const client of w.clients) client.write(message);
-    }, 100);
-    this.watchers.set(file, w);
-    return w;
-  }
-
-  closeAll() {
-    for (const w of this.watchers.values()) {
-      clearInterval(w.timer);
-      for (const c of w.clients) c.end();
-    }
-    this.watchers.clear();
-  }
 }
