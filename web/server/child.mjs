@@ -1,6 +1,7 @@
 // Child processes of the rigstream server (the live simulator, the folder watcher): started with
 // the server, their stderr reported line by line, restarted with back-off when they die (if asked
-// to), and stopped with SIGTERM (then SIGKILL) when the server exits.
+// to, a bounded number of times in a row), and stopped with SIGTERM (then SIGKILL) when the
+// server exits.
 import { spawn } from 'node:child_process';
 
 const RESTART_DELAYS_MS = [500, 1000, 2000, 5000, 10000, 30000];
@@ -9,14 +10,18 @@ const KILL_AFTER_MS = 3000;       // SIGTERM first: the watcher writes its final
 
 /**
  * Runs `command args` under supervision.
- * @param options {name: label in messages, command, args, report(line): where messages go,
- *   restart: restart after an unexpected exit (default false), onExit({code, signal, expected}),
- *   onSpawn(child)}
+ * @param options {name: label in messages, command, args (an array, or a function giving the
+ *   arguments of each start), report(line): where messages go,
+ *   restart: restart after an unexpected exit (default false), maxRestarts: give up after this
+ *   many restarts in a row without a stable run (default unbounded), delaysMs: back-off steps
+ *   (default RESTART_DELAYS_MS), onExit({code, signal, expected}), onSpawn(child)}
  * @returns {stop(): Promise (resolves once the child has exited), kill(): SIGTERM without waiting,
  *   running, lastLines(): the last stderr lines, child}
  */
 export function superviseChild(options) {
-  const { name, command, args, report } = options;
+  const { name, command, report } = options;
+  const delays = options.delaysMs ?? RESTART_DELAYS_MS;
+  const maxRestarts = options.maxRestarts ?? Infinity;
   const tail = [];
   let child = null;
   let stopping = false;
@@ -26,6 +31,7 @@ export function superviseChild(options) {
 
   function start() {
     const startedAt = Date.now();
+    const args = typeof options.args === 'function' ? options.args() : options.args;
     const proc = spawn(command, args, { stdio: ['ignore', 'ignore', 'pipe'] });
     child = proc;
     let resolveExit;
@@ -48,7 +54,11 @@ export function superviseChild(options) {
         return;
       }
       if (Date.now() - startedAt > STABLE_MS) failures = 0;
-      const delay = RESTART_DELAYS_MS[Math.min(failures++, RESTART_DELAYS_MS.length - 1)];
+      if (failures >= maxRestarts) {
+        report(`${name} exited (${signal || `status ${code}`}); not restarted again after ${failures} restarts in a row`);
+        return;
+      }
+      const delay = delays[Math.min(failures++, delays.length - 1)];
       report(`${name} exited (${signal || `status ${code}`}); restarting in ${delay / 1000} s`);
       restartTimer = setTimeout(() => { restartTimer = null; if (!stopping) start(); }, delay);
     });

@@ -1,7 +1,8 @@
 #!/usr/bin/env node
 // `npm start` server: node web/server/main.mjs [options] (usage() lists them). Serves the viewer
 // and examples/data/, and (unless --no-live) runs the match simulator
-// `rigstream simulate --live --seconds 0 --out <data>/live` so /live follows a live game. With
+// `rigstream simulate --live --seconds 0 --out <data>/live/run-<id>` (restarted in a new run folder
+// when it dies, relayed to <data>/live/manifest.json by live.mjs) so /live follows a live game. With
 // --dir PATH it also serves a producer's folder of segment files at /dir/, listed by
 // `rigstream manifest PATH --watch` (restarted if it dies). Children stop when the server exits.
 import fs from 'node:fs';
@@ -11,10 +12,17 @@ import { fileURLToPath } from 'node:url';
 import { createRigServer } from './server.mjs';
 import { superviseChild } from './child.mjs';
 import { LiveFolder } from './folder.mjs';
+import { LiveRelay } from './live.mjs';
+
+const SIMULATOR_MAX_RESTARTS = 5;    // in a row; a run that lasted a minute resets the count
 
 const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const USAGE = `usage: node web/server/main.mjs [--port N] [--host H] [--data DIR] [--cli PATH] [--no-live] [--log]
+         [--live-segment S] [--trust-proxy ADDR[,ADDR]]
          [--dir PATH [--dir-end-after S] [--dir-latency S] [--dir-poll-ms N]]
+  --live-segment S    seconds per segment of the live simulated game (the simulator's default: 1)
+  --trust-proxy ADDR  reverse proxies (e.g. 127.0.0.1 for tools/nginx-cache.sh) whose X-Real-IP
+                      header names the client, for the per-client cap of event streams
   --dir PATH          serve a producer's folder of segment files (seg_<startFrame>.json, no manifest)
                       at /dir/ as a live stream, listed by \`rigstream manifest PATH --watch\`
   --dir-end-after S   end that stream (endList true) after S seconds without a new file
@@ -26,7 +34,7 @@ const USAGE = `usage: node web/server/main.mjs [--port N] [--host H] [--data DIR
 function parseArgs(argv) {
   const opts = { port: Number(process.env.PORT || 8080), host: '127.0.0.1', data: path.join(root, 'examples', 'data'),
     live: true, cli: process.env.RIGSTREAM_CLI || path.join(root, 'build', 'rigstream'), log: false,
-    dir: null, dirEndAfter: 30, dirLatency: null, dirPollMs: null };
+    dir: null, dirEndAfter: 30, dirLatency: null, dirPollMs: null, liveSegment: null, trustProxy: [] };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i];
     const value = () => { if (i + 1 >= argv.length) usage(`${a} needs a value`); return argv[++i]; };
@@ -36,6 +44,8 @@ function parseArgs(argv) {
     else if (a === '--cli') opts.cli = path.resolve(value());
     else if (a === '--no-live') opts.live = false;
     else if (a === '--log') opts.log = true;
+    else if (a === '--live-segment') opts.liveSegment = number(a, value(), 0.1, 60);
+    else if (a === '--trust-proxy') opts.trustProxy = value().split(',').map((v) => v.trim()).filter(Boolean);
     else if (a === '--dir') opts.dir = path.resolve(value());
     else if (a === '--dir-end-after') opts.dirEndAfter = number(a, value(), 0, 86400);
     else if (a === '--dir-latency') opts.dirLatency = number(a, value(), 0.1, 600);
@@ -68,10 +78,15 @@ function startSimulator(opts) {
   }
   fs.rmSync(liveDir, { recursive: true, force: true }); // a previous run's stream would look live
   fs.mkdirSync(liveDir, { recursive: true });
-  // --seconds 0: play until stopped; --window: the manifest lists only the newest 2 minutes. Not
-  // restarted when it dies: a new run would rewrite segments under names cached as immutable.
-  return superviseChild({ name: 'live simulator', command: opts.cli, report,
-    args: ['simulate', '--live', '--seconds', '0', '--window', '120', '--out', liveDir] });
+  const relay = new LiveRelay({ dir: liveDir, report });
+  relay.start();
+  const segment = opts.liveSegment === null ? [] : ['--segment', String(opts.liveSegment)];
+  // --seconds 0: play until stopped; --window: the manifest lists only the newest 2 minutes.
+  // Each start gets a new run folder, so a restart never rewrites a segment URL.
+  const child = superviseChild({ name: 'live simulator', command: opts.cli, report, restart: true,
+    maxRestarts: SIMULATOR_MAX_RESTARTS, onExit: ({ expected }) => { if (!expected) relay.end(); },
+    args: () => ['simulate', '--live', '--seconds', '0', '--window', '120', ...segment, '--out', relay.newRun()] });
+  return { stop: async () => { await child.stop(); relay.stop(); }, kill: () => child.kill() };
 }
 
 // --dir needs a folder and a CLI with `manifest`: both are checked before anything starts.
@@ -92,7 +107,7 @@ function startFolder(opts) {
 
 const opts = parseArgs(process.argv.slice(2));
 const liveFolder = opts.dir ? startFolder(opts) : null;
-const server = createRigServer({ root, dataDir: opts.data, cli: fs.existsSync(opts.cli) ? opts.cli : null,
+const server = createRigServer({ root, dataDir: opts.data, cli: fs.existsSync(opts.cli) ? opts.cli : null, trustProxy: opts.trustProxy,
   folder: liveFolder ? { dir: liveFolder.dir, ready: (ms) => liveFolder.ready(ms) } : null,
   log: opts.log ? (line) => process.stderr.write(`${new Date().toISOString()} ${line}\n`) : null });
 const simulator = opts.live ? startSimulator(opts) : null;
