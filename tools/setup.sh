@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything rigstream needs on a Debian bookworm machine, idempotently.
 # Called by `npm test` and `npm start` (through tools/ensure-built.mjs); safe to run again.
-#   - Debian packages (compilers, zfp, simdjson, GLM, Catch2, Emscripten, Chromium)
+#   - Debian packages (compilers, zfp, simdjson, GLM, Catch2, Emscripten, Chromium, nginx for
+#     tools/nginx-cache.sh and the serving load tests)
 #   - simdjson's simdjson.cpp from Debian's *source* package (the binary package ships only the header)
 #   - npm dependencies
 set -euo pipefail
@@ -10,7 +11,7 @@ third_party="$root/third_party"
 
 packages=(cmake make g++ clang libclang-rt-14-dev pkg-config
           libzfp-dev zfp libsimdjson-dev libglm-dev catch2
-          emscripten binaryen chromium dpkg-dev)
+          emscripten binaryen chromium dpkg-dev nginx)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -67,6 +68,11 @@ fi
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: installing ${missing[*]}" >&2
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+  # Where the package could start its system-wide server (port 80), stop it: rigstream runs its
+  # own nginx as the user (tools/nginx-cache.sh).
+  if [[ " ${missing[*]} " == *" nginx "* ]] && [ -s /run/nginx.pid ]; then
+    "${sudo_cmd[@]}" nginx -s quit 2>/dev/null || true
+  fi
 fi
 
 simdjson_src="$third_party/simdjson/simdjson.cpp"

@@ -5,6 +5,8 @@
 #      with the DOM lib and one with only @types/node)
 #   3. node --test tests/node/  (needs the native CLI: $RIGSTREAM_CLI, default build/rigstream)
 #   4. the browser tests, when tests/browser/run.mjs exists
+#   5. the serving load tests (tests/load/: nginx in front of the server, 100 viewers of a live
+#      game; nginx serving a producer's folder), about a minute
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -30,3 +32,6 @@ fi
 
 echo "== example apps"
 node tests/examples/run.mjs
+
+echo "== serving load tests (nginx in front, tests/load/)"
+node --test tests/load/
