@@ -249,3 +249,27 @@ test('fault: recorded segments revalidate; only live segments are immutable; liv
   assert.equal((await request('/examples/data/live/ended.manifest.json')).headers['cache-control'], 'no-cache');
   assert.equal((await request('/examples/data/rec/manifest.json')).headers['cache-control'], 'no-cache');
 });
+
+test('hardening: clients that trickle their headers (slowloris) are cut off; the server keeps serving', async () => {
+  const slow = createRigServer({ root: ROOT, dataDir: data, headersTimeoutMs: 1000 });
+  await new Promise((resolve) => slow.listen(0, '127.0.0.1', resolve));
+  try {
+    const trickle = () => new Promise((resolve, reject) => {
+      const socket = net.connect(slow.address().port, '127.0.0.1', () => socket.write('GET /examples/data/rec/small.json HTTP/1.1\r\nHost: x\r\n'));
+      let answer = '';
+      const timer = setInterval(() => socket.write('X-Slow: 1\r\n'), 200);
+      socket.on('data', (c) => { answer += c; });
+      socket.on('error', () => {});
+      socket.on('close', () => { clearInterval(timer); resolve(answer); });
+      setTimeout(() => { clearInterval(timer); socket.destroy(); reject(new Error('a trickling client was never cut off')); }, 15000);
+    });
+    const answers = await Promise.all(Array.from({ length: 20 }, trickle));
+    for (const answer of answers) assert.match(answer, /^(HTTP\/1\.1 408|$)/);
+    const ok = await new Promise((resolve, reject) => {
+      http.get({ host: '127.0.0.1', port: slow.address().port, path: '/examples/data/rec/small.json', agent: false }, (res) => { res.resume(); resolve(res.statusCode); }).on('error', reject);
+    });
+    assert.equal(ok, 200);
+  } finally {
+    await new Promise((resolve) => slow.close(resolve));
+  }
+});

@@ -77,7 +77,11 @@ export function createRigServer(options) {
   const folderManifests = options.cli ? new FolderManifests({ cli: options.cli, timeoutMs: options.folderTimeoutMs,
     maxSegments: options.maxFolderSegments, log }) : null;
 
-  const server = http.createServer((req, res) => {
+  // Slowloris: a client trickling its headers is cut off after headersTimeoutMs (node checks
+  // every connectionsCheckingInterval, 30 s by default: too coarse for that).
+  const headersTimeout = options.headersTimeoutMs ?? 20000;
+  const timeouts = { headersTimeout, requestTimeout: Math.max(headersTimeout, 60000), connectionsCheckingInterval: Math.min(1000, headersTimeout) };
+  const server = http.createServer(timeouts, (req, res) => {
     handle(req, res).catch((err) => {
       if (log) log(`error ${req.url}: ${err.stack || err}`);
       if (!res.headersSent) sendText(res, 500, 'internal error\n');
@@ -197,7 +201,6 @@ export function createRigServer(options) {
 
   const close = server.close.bind(server);
   server.close = (cb) => { events.closeAll(); server.closeAllConnections?.(); return close(cb); };
-  server.headersTimeout = options.headersTimeoutMs ?? 20000;
   server.events = events;
   return server;
 }
