@@ -1,7 +1,8 @@
 // The live simulated game of `npm start` survives its simulator dying: main.mjs restarts it with
 // back-off (a bounded number of times in a row), each run in its own folder so that no segment
-// URL, cached as immutable, is ever written twice; the stable /examples/data/live/manifest.json is
-// ended when a run dies and then follows the new run.
+// URL, cached as immutable, is ever written twice; the stable /examples/data/live/manifest.json
+// follows the new run (a restart at frame 0, as followers expect one), and is ended once the
+// simulator is not restarted any more.
 import { test, after } from 'node:test';
 import assert from 'node:assert/strict';
 import http from 'node:http';
@@ -16,7 +17,8 @@ const tmp = tempDir();
 after(() => tmp.cleanup());
 
 // A stand-in `rigstream simulate`: writes one segment naming its run and a live manifest into its
-// --out folder (the last argument); the first run then dies with status 1, later ones keep going.
+// --out folder (the last argument); the first run then dies with status 1, the second after 3 s
+// with status 2 (a usage error: not restarted).
 function fakeSimulator() {
   const file = path.join(tmp.dir, 'fake-simulate.sh');
   const counter = path.join(tmp.dir, 'runs');
@@ -27,7 +29,7 @@ echo "{\\"run\\":$n}" > "$out/seg-00000.json"
 echo '{"version":1,"type":"live","segments":[{"uri":"seg-00000.json","startFrame":0,"endFrame":0}],"endList":false}' > "$out/manifest.json.tmp"
 mv "$out/manifest.json.tmp" "$out/manifest.json"
 if [ $n -eq 1 ]; then sleep 0.5; echo "fake simulator: crashed" >&2; exit 1; fi
-exec sleep 60
+sleep 3; exit 2
 `);
   fs.chmodSync(file, 0o755);
   return file;
@@ -53,7 +55,7 @@ async function until(fn, ms, what) {
   }
 }
 
-test('fault: a live simulator that dies is restarted in a new run folder; the old stream is ended', async () => {
+test('fault: a live simulator that dies is restarted in a new run folder; ended once not restarted', async () => {
   const data = path.join(tmp.dir, 'data');
   fs.mkdirSync(data);
   const server = spawn(process.execPath, [MAIN, '--port', '0', '--cli', fakeSimulator(), '--data', data], { stdio: ['ignore', 'pipe', 'pipe'] });
@@ -63,7 +65,6 @@ test('fault: a live simulator that dies is restarted in a new run folder; the ol
   try {
     const port = Number((await until(() => /http:\/\/127\.0\.0\.1:(\d+)\//.exec(out), 15000, 'the server'))[1]);
     await until(() => /live simulator exited \(status 1\); restarting in 0\.5 s/.test(err), 15000, `a restart (stderr: ${err})`);
-    assert.match(err, /stream ended/);
     const manifest = await until(async () => {
       const m = JSON.parse((await get(port, '/examples/data/live/manifest.json')).body);
       return m.segments[0].uri.endsWith('-2/seg-00000.json') && m;
@@ -76,6 +77,13 @@ test('fault: a live simulator that dies is restarted in a new run folder; the ol
       assert.deepEqual(JSON.parse(seg.body), { run: i + 1 }, 'each run keeps its own segment URLs');
       assert.equal(seg.headers['cache-control'], 'public, max-age=31536000, immutable');
     }
+    await until(() => /usage error, not restarted/.test(err), 15000, 'the second run to end');
+    const ended = await until(async () => {
+      const m = JSON.parse((await get(port, '/examples/data/live/manifest.json')).body);
+      return m.endList === true && m;
+    }, 15000, 'the stable manifest to be ended');
+    assert.ok(ended.segments[0].uri.endsWith('-2/seg-00000.json'));
+    assert.match(err, /stream ended/);
   } finally {
     server.kill('SIGTERM');
     await new Promise((resolve) => server.on('close', resolve));

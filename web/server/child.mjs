@@ -14,7 +14,8 @@ const KILL_AFTER_MS = 3000;       // SIGTERM first: the watcher writes its final
  *   arguments of each start), report(line): where messages go,
  *   restart: restart after an unexpected exit (default false), maxRestarts: give up after this
  *   many restarts in a row without a stable run (default unbounded), delaysMs: back-off steps
- *   (default RESTART_DELAYS_MS), onExit({code, signal, expected}), onSpawn(child)}
+ *   (default RESTART_DELAYS_MS), onExit({code, signal, expected}), onGiveUp(): after an
+ *   unexpected exit that is not restarted, onSpawn(child)}
  * @returns {stop(): Promise (resolves once the child has exited), kill(): SIGTERM without waiting,
  *   running, lastLines(): the last stderr lines, child}
  */
@@ -51,11 +52,13 @@ export function superviseChild(options) {
       // 2 is a usage error (e.g. a CLI without this command): starting it again cannot help.
       if (!options.restart || code === 2 || code === 0) {
         report(`${name} exited (${signal || `status ${code}`})${code === 2 ? ': usage error, not restarted' : ''}`);
+        options.onGiveUp?.();
         return;
       }
       if (Date.now() - startedAt > STABLE_MS) failures = 0;
       if (failures >= maxRestarts) {
         report(`${name} exited (${signal || `status ${code}`}); not restarted again after ${failures} restarts in a row`);
+        options.onGiveUp?.();
         return;
       }
       const delay = delays[Math.min(failures++, delays.length - 1)];

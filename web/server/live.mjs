@@ -2,9 +2,11 @@
 // Segments are cached as immutable (docs/manifest.md), so a restarted simulator must never write
 // a segment under a URL an earlier run used. Each run therefore writes into its own folder
 // LIVE/run-<id>/, and the stable LIVE/manifest.json the viewer's /live points at is relayed from
-// the current run's manifest with every `uri` prefixed by the run folder. When a run dies, the
-// stable manifest is ended ("endList": true, so players finish instead of waiting forever at a
-// frozen edge); the next run then starts a new stream under the same manifest URL.
+// the current run's manifest with every `uri` prefixed by the run folder. A restarted run starts
+// again at frame 0 under the same manifest URL, which is how a live restart looks to its followers
+// (the dashboard drops the old game and follows the new one). Once the simulator is not restarted
+// any more, the stable manifest is ended ("endList": true), so players finish instead of waiting
+// at a frozen edge.
 import fs from 'node:fs';
 import path from 'node:path';
 
@@ -24,9 +26,9 @@ export class LiveRelay {
 
   get manifestFile() { return path.join(this.dir, 'manifest.json'); }
 
-  /** A fresh folder for the next simulator run (its --out); the previous stream is ended. */
+  /** A fresh folder for the next simulator run (its --out). */
   newRun() {
-    this.end();
+    this.relay();                    // the previous run's last state first
     this.runs++;
     this.run = `run-${Date.now().toString(36)}-${this.runs}`;
     this.stamp = null;
@@ -63,7 +65,7 @@ export class LiveRelay {
     if (!manifest || manifest.endList === true) return;
     manifest.endList = true;
     writeAtomically(this.manifestFile, JSON.stringify(manifest));
-    this.report(`live game ${this.run}: stream ended (the simulator stopped)`);
+    this.report(`live game ${this.run}: stream ended (the simulator is not running)`);
   }
 
   stop() {

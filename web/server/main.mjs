@@ -84,7 +84,7 @@ function startSimulator(opts) {
   // --seconds 0: play until stopped; --window: the manifest lists only the newest 2 minutes.
   // Each start gets a new run folder, so a restart never rewrites a segment URL.
   const child = superviseChild({ name: 'live simulator', command: opts.cli, report, restart: true,
-    maxRestarts: SIMULATOR_MAX_RESTARTS, onExit: ({ expected }) => { if (!expected) relay.end(); },
+    maxRestarts: SIMULATOR_MAX_RESTARTS, onGiveUp: () => relay.end(),
     args: () => ['simulate', '--live', '--seconds', '0', '--window', '120', ...segment, '--out', relay.newRun()] });
   return { stop: async () => { await child.stop(); relay.stop(); }, kill: () => child.kill() };
 }
