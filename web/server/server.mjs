@@ -104,7 +104,7 @@ export function createRigServer(options) {
     if (pathname === '/' || pathname === '/index.html') return serveFile(req, res, path.join(root, 'web', 'viewer', 'index.html'), mounts[0], '/');
     if (pathname === '/live') return redirect(res, '/?src=/examples/data/live/manifest.json');
     if (pathname === '/events') return events.open(req, res, url.searchParams.get('path'), clientAddress(req));
-    if (pathname === '/sources.json') return sendJson(res, await listSources(mounts[3].dir, folder));
+    if (pathname === '/sources.json') return sendJson(res, await listSources(mounts.find((m) => m.kind === 'data').dir, folder));
     const normal = path.posix.normalize(pathname);
     const mount = mounts.find((m) => normal.startsWith(m.prefix));
     if (!mount || hasDotSegment(normal)) return notFound(res);
