@@ -18,7 +18,7 @@ port=""
 static_dir=""
 print_config=0
 keep=0
-usage() { sed -n '2,14p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0" >&2; exit 2; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --origin) [ $# -ge 2 ] || usage; origin="$2"; shift 2 ;;
@@ -208,8 +208,8 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 0' INT TERM
 
-"$nginx_bin" -t -q -p "$tmp" -c "$tmp/nginx.conf" 2>"$tmp/check.log" || { cat "$tmp/check.log" >&2; exit 1; }
-"$nginx_bin" -p "$tmp" -c "$tmp/nginx.conf" &
+"$nginx_bin" -t -q -p "$tmp" -e "$tmp/error.log" -c "$tmp/nginx.conf" 2>"$tmp/check.log" || { cat "$tmp/check.log" >&2; exit 1; }
+"$nginx_bin" -p "$tmp" -e "$tmp/error.log" -c "$tmp/nginx.conf" &
 nginx_pid=$!
 for _ in $(seq 100); do
   if (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then break; fi

@@ -179,15 +179,19 @@ export async function runViewer({ base, manifestPath, stopAt, drainMs, finalUris
     pump();
     const now = Date.now();
     if (now >= stopAt) {
-      const missing = finalUris().filter((u) => seenAt.has(u) && !got.has(u));
-      const unseen = finalUris().filter((u) => !seenAt.has(u) && [...seenAt.keys()].length);
-      if ((!missing.length && !unseen.length && !fetching && !queue.length) || now >= drainUntil) break;
+      const holdsAll = expectedSince(finalUris(), seenAt.keys().next().value).every((u) => got.has(u));
+      if ((holdsAll && !fetching && !queue.length) || now >= drainUntil) break;
     }
     await sleep(pollMs);
   }
   while (fetching) await sleep(20);
   agent.destroy();
   return stats;
+}
+
+// The segments of the final manifest a viewer that first saw `first` must hold: from it on.
+function expectedSince(finalUris, first) {
+  return finalUris.slice(Math.max(0, finalUris.indexOf(first)));
 }
 
 export function sha256(bytes) {
@@ -242,8 +246,7 @@ function summarise({ results, origin, publication, liveDir, finalUris, seconds, 
   const latencies = [], staleness = [], problems = [];
   let fetched = 0;
   for (const [i, r] of results.entries()) {
-    const first = [...r.seenAt.keys()][0];
-    const expected = finalUris.slice(Math.max(0, finalUris.indexOf(first)));
+    const expected = expectedSince(finalUris, r.seenAt.keys().next().value);
     for (const uri of expected) {
       const g = r.got.get(uri);
       if (!g) { problems.push(`viewer ${i}: ${uri} missing`); continue; }
@@ -252,8 +255,8 @@ function summarise({ results, origin, publication, liveDir, finalUris, seconds, 
     for (const [uri, g] of r.got) {
       fetched++;
       const published = publication.publishedAt.get(uri);
-      if (published === undefined || r.seenAt.get(uri) - published < -1000) continue; // the joining tail
-      if (uri === first || expected.indexOf(uri) < TAIL_SEGMENTS) continue;
+      // the tail a viewer joins with was published before it came: no latency to speak of
+      if (published === undefined || expected.indexOf(uri) < TAIL_SEGMENTS) continue;
       latencies.push((g.at - published) / 1000 + segmentSeconds(byUri.get(uri) ?? manifest.segments[0], manifest.fps));
       staleness.push((r.seenAt.get(uri) - published) / 1000);
     }
