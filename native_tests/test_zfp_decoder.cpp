@@ -99,7 +99,7 @@ bool same_bits(T a, T b) { return std::memcmp(&a, &b, sizeof(T)) == 0; }
 
 // Encodes with libzfp, decodes with both; returns "" when equal, else a description.
 template <class T>
-std::string differential_case(std::mt19937_64& rng) {
+std::string differential_case(std::mt19937_64& rng, zfp::Kernel kernel) {
   const auto shape = random_shape(rng);
   size_t count = 1;
   for (size_t n : shape) count *= n;
@@ -110,7 +110,8 @@ std::string differential_case(std::mt19937_64& rng) {
   std::vector<size_t> oracle_shape;
   size_t consumed = 0;
   const auto expected = oracle::decompress<T>(stream, &oracle_shape, &consumed);
-  const std::string what = std::string(sizeof(T) == 4 ? "float " : "double ") + shape_text(shape) +
+  const std::string what = std::string(zfp::kernel_name(kernel)) + " kernel, " +
+                           (sizeof(T) == 4 ? "float " : "double ") + shape_text(shape) +
                            " " + oracle::describe(config) + " kind " + std::to_string(int(kind));
 
   auto header = zfp::read_header(stream.data(), stream.size(), uint64_t{1} << 40);
@@ -122,7 +123,7 @@ std::string differential_case(std::mt19937_64& rng) {
     if (h.size[d] != oracle_shape[d]) return what + ": header size differs";
 
   std::vector<double> ours(count);
-  Error e = zfp::decode_to_double(stream.data(), stream.size(), h, ours.data(), count);
+  Error e = zfp::decode_to_double(stream.data(), stream.size(), h, ours.data(), count, kernel);
   if (consumed != stream.size()) {
     // libzfp's own encoder and decoder disagree about where this stream ends: its decoder
     // reads past the end, or stops before it. Seen only with expert parameters: reversible
@@ -155,7 +156,7 @@ std::string differential_case(std::mt19937_64& rng) {
   }
   if (e.code != ErrorCode::ok) return what + ": decode failed: " + e.message;
   std::vector<float> ours_f(count);
-  e = zfp::decode_to_float(stream.data(), stream.size(), h, ours_f.data(), count);
+  e = zfp::decode_to_float(stream.data(), stream.size(), h, ours_f.data(), count, kernel);
   if (e.code != ErrorCode::ok) return what + ": decode_to_float failed: " + e.message;
   // float fields: decode_to_float must reproduce every bit (signalling NaNs included);
   // float64 fields: decode_to_double every bit, and decode_to_float the C++ rounding of it.
@@ -178,37 +179,69 @@ std::vector<uint8_t> sample_stream(ZfpConfig::Kind kind = ZfpConfig::Kind::accur
   return oracle::compress(make_values<float>(rng, 3 * 61, DataKind::smooth), {3, 61}, c);
 }
 
+// The kernels a native build holds: both on x86-64 (SSE2 is its baseline) and AArch64 (NEON).
+std::vector<zfp::Kernel> native_kernels() {
+  std::vector<zfp::Kernel> kernels{zfp::Kernel::scalar};
+  if (zfp::kernel_available(zfp::Kernel::simd)) kernels.push_back(zfp::Kernel::simd);
+  return kernels;
+}
+
+// Decodes with every kernel: they must agree on the error and on every output bit.
 Error decode_all(const std::vector<uint8_t>& s) {
   auto h = zfp::read_header(s.data(), s.size(), 1u << 20);
   if (!h) return h.error();
-  std::vector<float> out(h.value().value_count());
-  return zfp::decode_to_float(s.data(), s.size(), h.value(), out.data(), out.size());
+  std::vector<float> first(h.value().value_count()), out(first.size());
+  const Error e = zfp::decode_to_float(s.data(), s.size(), h.value(), first.data(), first.size(),
+                                       zfp::Kernel::scalar);
+  for (const zfp::Kernel kernel : native_kernels()) {
+    const Error other = zfp::decode_to_float(s.data(), s.size(), h.value(), out.data(), out.size(), kernel);
+    REQUIRE(other.code == e.code);
+    if (e.code == ErrorCode::ok) REQUIRE(std::memcmp(first.data(), out.data(), out.size() * sizeof(float)) == 0);
+  }
+  return e;
 }
 
 }  // namespace
 
+TEST_CASE("native builds hold the scalar and the SIMD zfp kernel", "[zfp][kernel]") {
+  CHECK(zfp::kernel_available(zfp::Kernel::scalar));
+#if defined(__x86_64__) || defined(__aarch64__)
+  CHECK(zfp::kernel_available(zfp::Kernel::simd));
+#endif
+  CHECK(std::string(zfp::kernel_name(zfp::Kernel::scalar)) == "scalar");
+#if defined(RIGSTREAM_ZFP_SCALAR)
+  CHECK(std::string(zfp::kernel_name(zfp::Kernel::automatic)) == "scalar");
+#elif defined(__x86_64__)
+  CHECK(std::string(zfp::kernel_name(zfp::Kernel::automatic)) == "sse2");
+#endif
+}
+
 TEST_CASE("zfp decoder matches libzfp bit for bit on random float32 fields", "[zfp][differential]") {
-  std::mt19937_64 rng(20261213);
-  inconsistent_cases = 0;
-  for (int i = 0; i < 6000; ++i) {
-    const std::string failure = differential_case<float>(rng);
-    INFO("case " << i);
-    REQUIRE(failure == "");
+  for (const zfp::Kernel kernel : native_kernels()) {
+    std::mt19937_64 rng(20261213);
+    inconsistent_cases = 0;
+    for (int i = 0; i < 6000; ++i) {
+      const std::string failure = differential_case<float>(rng, kernel);
+      INFO("case " << i);
+      REQUIRE(failure == "");
+    }
+    WARN(inconsistent_cases << " of 6000 streams had degenerate expert budgets on which libzfp is no oracle");
+    CHECK(inconsistent_cases < 600);
   }
-  WARN(inconsistent_cases << " of 6000 streams had degenerate expert budgets on which libzfp is no oracle");
-  CHECK(inconsistent_cases < 600);
 }
 
 TEST_CASE("zfp decoder matches libzfp bit for bit on random float64 fields", "[zfp][differential]") {
-  std::mt19937_64 rng(4242);
-  inconsistent_cases = 0;
-  for (int i = 0; i < 4000; ++i) {
-    const std::string failure = differential_case<double>(rng);
-    INFO("case " << i);
-    REQUIRE(failure == "");
+  for (const zfp::Kernel kernel : native_kernels()) {
+    std::mt19937_64 rng(4242);
+    inconsistent_cases = 0;
+    for (int i = 0; i < 4000; ++i) {
+      const std::string failure = differential_case<double>(rng, kernel);
+      INFO("case " << i);
+      REQUIRE(failure == "");
+    }
+    WARN(inconsistent_cases << " of 4000 streams had degenerate expert budgets on which libzfp is no oracle");
+    CHECK(inconsistent_cases < 400);
   }
-  WARN(inconsistent_cases << " of 4000 streams had degenerate expert budgets on which libzfp is no oracle");
-  CHECK(inconsistent_cases < 400);
 }
 
 TEST_CASE("zfp decoder reads the mode of every short-form header like libzfp writes it", "[zfp][header]") {

@@ -58,14 +58,23 @@ uint64_t minimum_stream_bits(const Header& header);
 // zfp_truncated (with a message) when `size` bytes cannot hold such a stream, else ok.
 Error check_stream_size(const Header& header, size_t size);
 
+// The block kernel a decode uses. `automatic` is the build's default: the 128-bit SIMD kernel
+// (SSE2, NEON or WASM SIMD) where the target has one and the build does not force the scalar one
+// (CMake option RIGSTREAM_ZFP_SCALAR). Native builds hold both kernels so that tests and fuzz
+// targets can compare them; each WebAssembly module holds only its default. All kernels give
+// the same bits.
+enum class Kernel : uint8_t { automatic, simd, scalar };
+bool kernel_available(Kernel kernel) noexcept;
+const char* kernel_name(Kernel kernel) noexcept;  // "sse2", "neon", "wasm-simd128", "scalar"
+
 // Decodes the blocks that follow the header into `out` (`out_count` must equal value_count()).
 // Float64 fields are rounded to float32 by decode_to_float. Errors: zfp_truncated,
-// zfp_trailing_data, invalid_argument (wrong out_count).
+// zfp_trailing_data, invalid_argument (wrong out_count, or a kernel this build does not hold).
 Error decode_to_float(const uint8_t* data, size_t size, const Header& header, float* out,
-                      uint64_t out_count);
+                      uint64_t out_count, Kernel kernel = Kernel::automatic);
 // The same into doubles: exact for both scalar types (tests compare float64 fields bit for bit).
 Error decode_to_double(const uint8_t* data, size_t size, const Header& header, double* out,
-                       uint64_t out_count);
+                       uint64_t out_count, Kernel kernel = Kernel::automatic);
 
 // Parameters of the short mode forms, as libzfp's zfp_stream_set_* functions choose them.
 Params rate_params(uint32_t maxbits);

@@ -8,6 +8,7 @@
 
 #include "zfp/bit_reader.h"
 #include "zfp/permutations.h"
+#include "zfp/simd.h"
 
 namespace rigstream {
 namespace zfp {
@@ -63,46 +64,67 @@ RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bit
   }
 }
 
-// Bit b of an index moved to bit 8b: spreads 8 coefficients' bits of one plane into byte lanes.
-struct ByteLaneTable {
-  uint64_t value[256];
-  constexpr ByteLaneTable() : value() {
-    for (uint32_t i = 0; i < 256; ++i)
-      for (uint32_t b = 0; b < 8; ++b)
-        if (i & (1u << b)) value[i] |= uint64_t{1} << (8 * b);
+// Where decode_ints adds the planes collected in byte lanes (the lowest of them is plane k):
+// 32-bit coefficients stay in vector registers, 64-bit ones (float64 fields) are added lane by lane.
+template <class Isa, class UInt, uint32_t Size>
+struct CoefficientSink {
+  static constexpr uint32_t kChunks = (Size + 15) / 16;
+  UInt value[kChunks * 16] = {};
+  RIGSTREAM_INLINE void add(const typename Isa::Planes* lanes, uint32_t k) {
+    for (uint32_t j = 0; j < kChunks; ++j) {
+      uint8_t bytes[16];
+      Isa::store_lanes(lanes[j], bytes);
+      for (uint32_t i = 0; i < 16; ++i) value[16 * j + i] |= static_cast<UInt>(static_cast<UInt>(bytes[i]) << k);
+    }
+  }
+  RIGSTREAM_INLINE void store(UInt* data) const { std::memcpy(data, value, Size * sizeof(UInt)); }
+};
+
+template <class Isa, uint32_t Size>
+struct CoefficientSink<Isa, uint32_t, Size> {
+  static constexpr uint32_t kChunks = (Size + 15) / 16;
+  typename Isa::I32x4 value[4 * kChunks];
+  CoefficientSink() {
+    for (auto& v : value) v = Isa::splat(0);
+  }
+  RIGSTREAM_INLINE void add(const typename Isa::Planes* lanes, uint32_t k) {
+    for (uint32_t j = 0; j < kChunks; ++j) {
+      typename Isa::I32x4 wide[4];
+      Isa::widen_lanes(lanes[j], k, wide);
+      for (uint32_t v = 0; v < 4; ++v) value[4 * j + v] = Isa::bit_or(value[4 * j + v], wide[v]);
+    }
+  }
+  RIGSTREAM_INLINE void store(uint32_t* data) const {
+    if constexpr (Size >= 16) {
+      for (uint32_t v = 0; v < Size / 4; ++v) Isa::store(reinterpret_cast<int32_t*>(data) + 4 * v, value[v]);
+    } else {
+      int32_t block[4];
+      Isa::store(block, value[0]);
+      std::memcpy(data, block, Size * sizeof(uint32_t));
+    }
   }
 };
-constexpr ByteLaneTable kByteLanes{};
-
-// Adds the planes collected in byte lanes (the lowest of them is plane k) to the coefficients
-// and clears the lanes.
-template <class UInt, uint32_t Size>
-RIGSTREAM_INLINE void flush_lanes(uint64_t* lanes, uint32_t k, UInt* data) {
-  for (uint32_t i = 0; i < Size; ++i) {
-    const uint64_t byte = (lanes[i / 8] >> (8 * (i % 8))) & 0xff;
-    data[i] |= static_cast<UInt>(static_cast<UInt>(byte) << k);
-  }
-  for (uint32_t j = 0; j < (Size + 7) / 8; ++j) lanes[j] = 0;
-}
 
 // Decodes up to `maxbits` bits of bit planes (most significant first, at most `maxprec` of them)
 // of `Size` unsigned coefficients. Returns the bits consumed. Plane k holds bit k of every
 // coefficient: first the bits of the n coefficients already known to be significant, verbatim,
 // then a unary run-length code for where the next significant coefficients are.
 //
-// Blocks of up to 64 coefficients collect each plane as a mask and transpose eight planes at a
-// time through byte lanes, instead of adding every set bit to its coefficient one by one.
-template <class UInt, uint32_t Size>
+// Blocks of up to 64 coefficients collect each plane as a mask and push it into byte lanes
+// (Isa::Planes, 16 coefficients each); every eighth plane the lanes are widened, shifted to their
+// plane and added to the coefficients, instead of adding every set bit to its coefficient.
+template <class Isa, class UInt, uint32_t Size>
 uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
-  constexpr uint32_t kLanes = (Size + 7) / 8;
+  constexpr uint32_t kChunks = (Size + 15) / 16;
   // A local copy keeps the reader in registers: stores through `data` could otherwise alias it.
   BitReader in = stream;
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
   uint32_t bits = maxbits;
-  std::memset(data, 0, Size * sizeof(UInt));
-  uint64_t lanes[kLanes] = {};
+  CoefficientSink<Isa, UInt, Size> sink;
+  typename Isa::Planes lanes[kChunks];
+  for (auto& l : lanes) l = Isa::no_planes();
   uint32_t pending = 0;  // planes collected in `lanes`
   uint32_t n = 0;
   uint32_t k = intprec;
@@ -118,13 +140,15 @@ uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt
       x |= uint64_t{1} << n;
       ++n;
     }
-    for (uint32_t j = 0; j < kLanes; ++j) lanes[j] = (lanes[j] << 1) | kByteLanes.value[(x >> (8 * j)) & 0xff];
+    for (uint32_t j = 0; j < kChunks; ++j) lanes[j] = Isa::push_plane(lanes[j], static_cast<uint32_t>(x >> (16 * j)) & 0xffff);
     if (++pending == 8) {
-      flush_lanes<UInt, Size>(lanes, k, data);
+      sink.add(lanes, k);
+      for (auto& l : lanes) l = Isa::no_planes();
       pending = 0;
     }
   }
-  if (pending) flush_lanes<UInt, Size>(lanes, k, data);
+  if (pending) sink.add(lanes, k);
+  sink.store(data);
   stream = in;
   return maxbits - bits;
 }
@@ -161,10 +185,10 @@ uint32_t decode_many_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec,
   return maxbits - bits;
 }
 
-template <class UInt, uint32_t Size>
+template <class Isa, class UInt, uint32_t Size>
 uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   if constexpr (Size <= 64) {
-    return decode_ints<UInt, Size>(in, maxbits, maxprec, data);
+    return decode_ints<Isa, UInt, Size>(in, maxbits, maxprec, data);
   } else {
     return decode_many_ints<UInt, Size>(in, maxbits, maxprec, data);
   }
@@ -236,6 +260,59 @@ inline void inverse_transform(Int* p) {
     for (uint32_t i = 0; i < (1u << (2 * Dims)) / 16; ++i)
       for (uint32_t x = 0; x < 4; ++x) Lift(p + 16 * i + x, 4);
   for (uint32_t i = 0; i < (1u << (2 * Dims)) / 4; ++i) Lift(p + 4 * i, 1);
+}
+
+// The lifts on four vectors: lane i of x, y, z, w are one 4-value line of the block.
+struct InverseLift {
+  template <class Isa, class V = typename Isa::I32x4>
+  static RIGSTREAM_INLINE void apply(V& x, V& y, V& z, V& w) {
+    y = Isa::add(y, Isa::sar1(w));
+    w = Isa::sub(w, Isa::sar1(y));
+    y = Isa::add(y, w);
+    w = Isa::sub(Isa::add(w, w), y);
+    z = Isa::add(z, x);
+    x = Isa::sub(Isa::add(x, x), z);
+    y = Isa::add(y, z);
+    z = Isa::sub(Isa::add(z, z), y);
+    w = Isa::add(w, x);
+    x = Isa::sub(Isa::add(x, x), w);
+  }
+};
+struct ReversibleInverseLift {
+  template <class Isa, class V = typename Isa::I32x4>
+  static RIGSTREAM_INLINE void apply(V& x, V& y, V& z, V& w) {
+    w = Isa::add(w, z);
+    z = Isa::add(z, y);
+    w = Isa::add(w, z);
+    y = Isa::add(y, x);
+    z = Isa::add(z, y);
+    w = Isa::add(w, z);
+  }
+};
+
+// Lifts along x of one 4x4 slice held as its rows: transposed, lifted as columns, transposed back.
+template <class Isa, class Lift, class V = typename Isa::I32x4>
+RIGSTREAM_INLINE void lift_rows(V* row) {
+  Isa::transpose(row[0], row[1], row[2], row[3]);
+  Lift::template apply<Isa>(row[0], row[1], row[2], row[3]);
+  Isa::transpose(row[0], row[1], row[2], row[3]);
+}
+
+// inverse_transform for 2D and 3D blocks of 32-bit integers, four lines at a time: a block is
+// rows of 4 (x fastest), so lifts along y and z combine whole rows, and lifts along x run on
+// transposed 4x4 slices. Same order of axes as inverse_transform, so the same integers.
+template <class Isa, int Dims, class Lift>
+RIGSTREAM_INLINE void inverse_transform_rows(int32_t* p) {
+  static_assert(Dims == 2 || Dims == 3, "rows of 2D and 3D blocks");
+  constexpr uint32_t kRows = Dims == 2 ? 4 : 16;
+  typename Isa::I32x4 row[kRows];
+  for (uint32_t r = 0; r < kRows; ++r) row[r] = Isa::load(p + 4 * r);
+  if constexpr (Dims == 3)
+    for (uint32_t y = 0; y < 4; ++y) Lift::template apply<Isa>(row[y], row[4 + y], row[8 + y], row[12 + y]);
+  for (uint32_t z = 0; z < kRows / 4; ++z)
+    Lift::template apply<Isa>(row[4 * z], row[4 * z + 1], row[4 * z + 2], row[4 * z + 3]);
+  for (uint32_t z = 0; z < kRows / 4; ++z) lift_rows<Isa, Lift>(row + 4 * z);
+  for (uint32_t r = 0; r < kRows; ++r) Isa::store(p + 4 * r, row[r]);
 }
 
 }  // namespace zfp

@@ -1,6 +1,7 @@
 // Decoding the blocks of a zfp stream into a contiguous array (x fastest), block by block in
 // zfp's raster order, with partial blocks at the edges.
-#include <cmath>
+#include <cstring>
+#include <limits>
 #include <string>
 
 #include "rigstream/zfp_decoder.h"
@@ -15,14 +16,43 @@ namespace {
 // budget smaller than the block header wraps to "unlimited"; keeping that keeps bit-exactness.
 inline uint32_t remaining(uint32_t budget, uint32_t used) { return budget - used; }
 
+// 2^e exactly as std::ldexp(1, e) gives it (a normal number, a subnormal one, 0 below the
+// smallest subnormal, infinity above the largest normal), from the exponent bits: ldexp is a
+// library call per block. IEEE 754 binary32/binary64 layout.
+template <class Scalar>
+Scalar power_of_two(int e) {
+  using UInt = typename Traits<Scalar>::UInt;
+  constexpr int mantissa_bits = std::numeric_limits<Scalar>::digits - 1;  // 23, 52
+  constexpr int max_exponent = std::numeric_limits<Scalar>::max_exponent - 1;  // 127, 1023
+  constexpr int min_normal = 1 - max_exponent;  // -126, -1022
+  UInt bits;
+  if (e > max_exponent) {
+    bits = static_cast<UInt>(UInt{2} * max_exponent + 1) << mantissa_bits;  // infinity
+  } else if (e >= min_normal) {
+    bits = static_cast<UInt>(e + max_exponent) << mantissa_bits;
+  } else if (e >= min_normal - mantissa_bits) {
+    bits = UInt{1} << (e - (min_normal - mantissa_bits));
+  } else {
+    bits = 0;
+  }
+  Scalar value;
+  std::memcpy(&value, &bits, sizeof value);
+  return value;
+}
+
 template <class Scalar>
 Scalar dequantize_unit(int emax) {
   // 2^(emax - (bits of the integer type - 2)): the weight of a coefficient's lowest bit
   constexpr int shift = static_cast<int>(8 * sizeof(Scalar)) - 2;
-  return std::ldexp(Scalar(1), emax - shift);
+  return power_of_two<Scalar>(emax - shift);
 }
 
+// The SIMD kernel covers 32-bit integer blocks of 2 and 3 dimensions (rig fields are float32
+// 2D, components x frames); the other blocks use the same scalar code in every build.
 template <class Scalar, int Dims>
+constexpr bool kVectorBlock = sizeof(Scalar) == 4 && (Dims == 2 || Dims == 3);
+
+template <class Isa, class Scalar, int Dims>
 class BlockDecoder {
   using T = Traits<Scalar>;
   using Int = typename T::Int;
@@ -104,11 +134,17 @@ class BlockDecoder {
   void decode_int_block(BitReader& in, int32_t minbits, uint32_t maxbits, uint32_t maxprec,
                         Int* iblock, bool reversible) {
     UInt ublock[kSize];
-    const int32_t bits = static_cast<int32_t>(decode_coefficients<UInt, kSize>(in, maxbits, maxprec, ublock));
+    const int32_t bits = static_cast<int32_t>(decode_coefficients<Isa, UInt, kSize>(in, maxbits, maxprec, ublock));
     if (bits < minbits) in.skip(static_cast<uint64_t>(minbits - bits));
     const auto& order = Order<Dims>::value;
     for (uint32_t i = 0; i < kSize; ++i) iblock[order[i]] = from_negabinary<Scalar>(ublock[i]);
-    if (reversible) {
+    if constexpr (kVectorBlock<Scalar, Dims>) {
+      if (reversible) {
+        inverse_transform_rows<Isa, Dims, ReversibleInverseLift>(iblock);
+      } else {
+        inverse_transform_rows<Isa, Dims, InverseLift>(iblock);
+      }
+    } else if (reversible) {
       inverse_transform<Dims, Int, rev_inv_lift<Int>>(iblock);
     } else {
       inverse_transform<Dims, Int, inv_lift<Int>>(iblock);
@@ -117,7 +153,11 @@ class BlockDecoder {
 
   static void cast(const Int* iblock, Scalar* out, int emax) {
     const Scalar scale = dequantize_unit<Scalar>(emax);
-    for (uint32_t i = 0; i < kSize; ++i) out[i] = scale * static_cast<Scalar>(iblock[i]);
+    if constexpr (kVectorBlock<Scalar, Dims>) {
+      for (uint32_t i = 0; i < kSize; i += 4) Isa::store_scaled(out + i, Isa::load(iblock + i), scale);
+    } else {
+      for (uint32_t i = 0; i < kSize; ++i) out[i] = scale * static_cast<Scalar>(iblock[i]);
+    }
   }
 
   Params p_;
@@ -146,9 +186,9 @@ void scatter(const Scalar* block, Out* out, const uint64_t* size, const uint64_t
 
 Error stream_error(ErrorCode code, const std::string& message) { return make_error(code, "", message); }
 
-template <class Scalar, class Out, int Dims>
+template <class Isa, class Scalar, class Out, int Dims>
 Error decode_blocks(BitReader& in, const Header& h, Out* out) {
-  BlockDecoder<Scalar, Dims> decoder(h.params);
+  BlockDecoder<Isa, Scalar, Dims> decoder(h.params);
   Scalar block[1u << (2 * Dims)];
   uint64_t size[4] = {1, 1, 1, 1};
   for (int d = 0; d < Dims; ++d) size[d] = h.size[d];
@@ -168,7 +208,7 @@ Error decode_blocks(BitReader& in, const Header& h, Out* out) {
   return Error{};
 }
 
-template <class Out>
+template <class Isa, class Out>
 Error decode_any(const uint8_t* data, size_t size, const Header& h, Out* out, uint64_t out_count) {
   if ((!data && size) || (!out && out_count)) {
     return stream_error(ErrorCode::invalid_argument, "null buffer");
@@ -185,10 +225,10 @@ Error decode_any(const uint8_t* data, size_t size, const Header& h, Out* out, ui
   Error e;
   const bool f32 = h.type == ScalarType::float32;
   switch (h.dims) {
-    case 1: e = f32 ? decode_blocks<float, Out, 1>(in, h, out) : decode_blocks<double, Out, 1>(in, h, out); break;
-    case 2: e = f32 ? decode_blocks<float, Out, 2>(in, h, out) : decode_blocks<double, Out, 2>(in, h, out); break;
-    case 3: e = f32 ? decode_blocks<float, Out, 3>(in, h, out) : decode_blocks<double, Out, 3>(in, h, out); break;
-    default: e = f32 ? decode_blocks<float, Out, 4>(in, h, out) : decode_blocks<double, Out, 4>(in, h, out); break;
+    case 1: e = f32 ? decode_blocks<Isa, float, Out, 1>(in, h, out) : decode_blocks<Isa, double, Out, 1>(in, h, out); break;
+    case 2: e = f32 ? decode_blocks<Isa, float, Out, 2>(in, h, out) : decode_blocks<Isa, double, Out, 2>(in, h, out); break;
+    case 3: e = f32 ? decode_blocks<Isa, float, Out, 3>(in, h, out) : decode_blocks<Isa, double, Out, 3>(in, h, out); break;
+    default: e = f32 ? decode_blocks<Isa, float, Out, 4>(in, h, out) : decode_blocks<Isa, double, Out, 4>(in, h, out); break;
   }
   if (e.code != ErrorCode::ok) return e;
   // libzfp flushes a stream to a whole stream word: a byte in Debian's build, 64 bits in zfp's
@@ -208,16 +248,71 @@ Error decode_any(const uint8_t* data, size_t size, const Header& h, Out* out, ui
   return Error{};
 }
 
+// Which kernels this build holds: the default one always; natively also the other, so that tests
+// and fuzz targets compare both (the WebAssembly modules define RIGSTREAM_ZFP_ONE_KERNEL to stay small).
+#if defined(RIGSTREAM_HAVE_SIMD) && (!defined(RIGSTREAM_ZFP_ONE_KERNEL) || !defined(RIGSTREAM_ZFP_SCALAR))
+#define RIGSTREAM_ZFP_SIMD_KERNEL 1
+constexpr const char* kSimdName = SimdIsa::name;
+#else
+constexpr const char* kSimdName = nullptr;
+#endif
+#if !defined(RIGSTREAM_ZFP_ONE_KERNEL) || !defined(RIGSTREAM_ZFP_SIMD_KERNEL)
+#define RIGSTREAM_ZFP_SCALAR_KERNEL 1
+#endif
+
+template <class Out>
+Error decode_with(Kernel kernel, const uint8_t* data, size_t size, const Header& header, Out* out,
+                  uint64_t out_count) {
+  switch (kernel) {
+    case Kernel::automatic:
+      return decode_any<DefaultIsa>(data, size, header, out, out_count);
+    case Kernel::scalar:
+#if defined(RIGSTREAM_ZFP_SCALAR_KERNEL)
+      return decode_any<ScalarIsa>(data, size, header, out, out_count);
+#else
+      break;
+#endif
+    case Kernel::simd:
+#if defined(RIGSTREAM_ZFP_SIMD_KERNEL)
+      return decode_any<SimdIsa>(data, size, header, out, out_count);
+#else
+      break;
+#endif
+  }
+  return stream_error(ErrorCode::invalid_argument,
+                      std::string("this build has no ") + kernel_name(kernel) + " zfp kernel");
+}
+
 }  // namespace
 
+bool kernel_available(Kernel kernel) noexcept {
+  switch (kernel) {
+    case Kernel::automatic: return true;
+#if defined(RIGSTREAM_ZFP_SCALAR_KERNEL)
+    case Kernel::scalar: return true;
+#endif
+    case Kernel::simd: return kSimdName != nullptr;
+    default: return false;
+  }
+}
+
+const char* kernel_name(Kernel kernel) noexcept {
+  switch (kernel) {
+    case Kernel::automatic: return DefaultIsa::name;
+    case Kernel::scalar: return ScalarIsa::name;
+    case Kernel::simd: return kSimdName ? kSimdName : "SIMD";
+  }
+  return "unknown";
+}
+
 Error decode_to_float(const uint8_t* data, size_t size, const Header& header, float* out,
-                      uint64_t out_count) {
-  return decode_any(data, size, header, out, out_count);
+                      uint64_t out_count, Kernel kernel) {
+  return decode_with(kernel, data, size, header, out, out_count);
 }
 
 Error decode_to_double(const uint8_t* data, size_t size, const Header& header, double* out,
-                       uint64_t out_count) {
-  return decode_any(data, size, header, out, out_count);
+                       uint64_t out_count, Kernel kernel) {
+  return decode_with(kernel, data, size, header, out, out_count);
 }
 
 }  // namespace zfp

@@ -1,0 +1,292 @@
+// The 128-bit vector layer under the zfp kernel (block_codec.h): two small types and the few
+// operations the kernel needs, implemented once per instruction set —
+//   SimdIsa:   SSE2 (every x86-64), NEON (AArch64 / ARMv7 with NEON), WASM SIMD (-msimd128)
+//   ScalarIsa: plain C++ with 64-bit words (every target; the reference the others must equal)
+// The kernel is written once against this interface and instantiated for one or both.
+//
+//   Planes  16 byte lanes collecting up to 8 bit planes of 16 coefficients, lane i for
+//           coefficient i, the newest plane in bit 0 (push_plane shifts the older ones up).
+//   I32x4   four 32-bit integers with wrapping add/sub, shifts, a 4x4 transpose and the
+//           conversion to float (round to nearest, as static_cast).
+//
+// The default kernel (kDefaultIsa) is SimdIsa when the target has one of the instruction sets,
+// unless RIGSTREAM_ZFP_SCALAR is defined (CMake option RIGSTREAM_ZFP_SCALAR).
+#pragma once
+
+#include <cstdint>
+#include <cstring>
+
+#if defined(__SSE2__) || defined(_M_X64)
+#include <emmintrin.h>
+#define RIGSTREAM_SIMD_SSE2 1
+#elif defined(__wasm_simd128__)
+#include <wasm_simd128.h>
+#define RIGSTREAM_SIMD_WASM 1
+#elif defined(__ARM_NEON)
+#include <arm_neon.h>
+#define RIGSTREAM_SIMD_NEON 1
+#endif
+
+#if defined(RIGSTREAM_SIMD_SSE2) || defined(RIGSTREAM_SIMD_WASM) || defined(RIGSTREAM_SIMD_NEON)
+#define RIGSTREAM_HAVE_SIMD 1
+#endif
+
+#include "zfp/bit_reader.h"  // RIGSTREAM_INLINE
+
+namespace rigstream {
+namespace zfp {
+
+// ---------------------------------------------------------------------------------------------
+// Scalar: a Planes value is two 64-bit words of 8 byte lanes each, filled through a table that
+// moves bit b of a byte to bit 8b. Lanes never carry into each other: a lane holds at most 8
+// planes, and push_plane is called at most 8 times between flushes.
+struct ByteLaneTable {
+  uint64_t value[256];
+  constexpr ByteLaneTable() : value() {
+    for (uint32_t i = 0; i < 256; ++i)
+      for (uint32_t b = 0; b < 8; ++b)
+        if (i & (1u << b)) value[i] |= uint64_t{1} << (8 * b);
+  }
+};
+constexpr ByteLaneTable kByteLanes{};
+
+struct ScalarIsa {
+  static constexpr const char* name = "scalar";
+
+  struct Planes {
+    uint64_t word[2];
+  };
+  static RIGSTREAM_INLINE Planes no_planes() { return Planes{{0, 0}}; }
+  // Shifts every lane up by one and puts bit i of `bits` (16 bits) into bit 0 of lane i.
+  static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
+    p.word[0] = (p.word[0] << 1) | kByteLanes.value[bits & 0xff];
+    p.word[1] = (p.word[1] << 1) | kByteLanes.value[(bits >> 8) & 0xff];
+    return p;
+  }
+  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) {
+    for (int w = 0; w < 2; ++w)
+      for (int i = 0; i < 8; ++i) out[8 * w + i] = static_cast<uint8_t>(p.word[w] >> (8 * i));
+  }
+
+  struct I32x4 {
+    uint32_t lane[4];  // unsigned: wrap-around without undefined behaviour
+  };
+  static RIGSTREAM_INLINE I32x4 load(const int32_t* p) {
+    I32x4 v;
+    std::memcpy(v.lane, p, 16);
+    return v;
+  }
+  static RIGSTREAM_INLINE void store(int32_t* p, I32x4 v) { std::memcpy(p, v.lane, 16); }
+  static RIGSTREAM_INLINE I32x4 add(I32x4 a, I32x4 b) {
+    for (int i = 0; i < 4; ++i) a.lane[i] += b.lane[i];
+    return a;
+  }
+  static RIGSTREAM_INLINE I32x4 sub(I32x4 a, I32x4 b) {
+    for (int i = 0; i < 4; ++i) a.lane[i] -= b.lane[i];
+    return a;
+  }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, uint32_t m) {
+    for (int i = 0; i < 4; ++i) a.lane[i] ^= m;
+    return a;
+  }
+  static RIGSTREAM_INLINE I32x4 bit_or(I32x4 a, I32x4 b) {
+    for (int i = 0; i < 4; ++i) a.lane[i] |= b.lane[i];
+    return a;
+  }
+  static RIGSTREAM_INLINE I32x4 splat(uint32_t x) { return I32x4{{x, x, x, x}}; }
+  static RIGSTREAM_INLINE I32x4 shl(I32x4 a, uint32_t n) {
+    for (int i = 0; i < 4; ++i) a.lane[i] <<= n;
+    return a;
+  }
+  static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) {  // arithmetic shift right by one
+    for (int i = 0; i < 4; ++i) a.lane[i] = static_cast<uint32_t>(static_cast<int32_t>(a.lane[i]) >> 1);
+    return a;
+  }
+  // Lanes i..i+3 of 16 byte lanes widened to 32 bits and shifted left by k.
+  static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
+    uint8_t bytes[16];
+    store_lanes(p, bytes);
+    for (int v = 0; v < 4; ++v)
+      for (int i = 0; i < 4; ++i) out[v].lane[i] = static_cast<uint32_t>(bytes[4 * v + i]) << k;
+  }
+  static RIGSTREAM_INLINE void transpose(I32x4& a, I32x4& b, I32x4& c, I32x4& d) {
+    I32x4 r[4] = {a, b, c, d};
+    a = I32x4{{r[0].lane[0], r[1].lane[0], r[2].lane[0], r[3].lane[0]}};
+    b = I32x4{{r[0].lane[1], r[1].lane[1], r[2].lane[1], r[3].lane[1]}};
+    c = I32x4{{r[0].lane[2], r[1].lane[2], r[2].lane[2], r[3].lane[2]}};
+    d = I32x4{{r[0].lane[3], r[1].lane[3], r[2].lane[3], r[3].lane[3]}};
+  }
+  static RIGSTREAM_INLINE void store_scaled(float* out, I32x4 v, float scale) {
+    for (int i = 0; i < 4; ++i) out[i] = scale * static_cast<float>(static_cast<int32_t>(v.lane[i]));
+  }
+};
+
+#if defined(RIGSTREAM_HAVE_SIMD)
+// ---------------------------------------------------------------------------------------------
+// One native 128-bit vector type per instruction set; the operations below are one or a few
+// instructions each.
+struct SimdIsa {
+#if defined(RIGSTREAM_SIMD_SSE2)
+  static constexpr const char* name = "sse2";
+  using V = __m128i;
+#elif defined(RIGSTREAM_SIMD_WASM)
+  static constexpr const char* name = "wasm-simd128";
+  using V = v128_t;
+#else
+  static constexpr const char* name = "neon";
+  using V = uint32x4_t;
+#endif
+  struct Planes {
+    V v;
+  };
+  struct I32x4 {
+    V v;
+  };
+
+#if defined(RIGSTREAM_SIMD_SSE2)
+  static RIGSTREAM_INLINE Planes no_planes() { return Planes{_mm_setzero_si128()}; }
+  static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
+    // bytes 0-7 = low byte of `bits`, bytes 8-15 = high byte; a lane is all ones where its bit is set
+    __m128i b = _mm_cvtsi32_si128(static_cast<int>(bits));
+    b = _mm_unpacklo_epi8(b, b);
+    b = _mm_unpacklo_epi16(b, b);
+    b = _mm_shuffle_epi32(b, 0x50);
+    const __m128i select = _mm_set1_epi64x(static_cast<long long>(0x8040201008040201ull));
+    const __m128i set = _mm_cmpeq_epi8(_mm_and_si128(b, select), select);
+    return Planes{_mm_sub_epi8(_mm_add_epi8(p.v, p.v), set)};  // 2 * lane + bit (set is -1)
+  }
+  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), p.v);
+  }
+  static RIGSTREAM_INLINE I32x4 load(const int32_t* p) {
+    return I32x4{_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))};
+  }
+  static RIGSTREAM_INLINE void store(int32_t* p, I32x4 v) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v.v);
+  }
+  static RIGSTREAM_INLINE I32x4 add(I32x4 a, I32x4 b) { return I32x4{_mm_add_epi32(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 sub(I32x4 a, I32x4 b) { return I32x4{_mm_sub_epi32(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, uint32_t m) {
+    return I32x4{_mm_xor_si128(a.v, _mm_set1_epi32(static_cast<int>(m)))};
+  }
+  static RIGSTREAM_INLINE I32x4 bit_or(I32x4 a, I32x4 b) { return I32x4{_mm_or_si128(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 splat(uint32_t x) { return I32x4{_mm_set1_epi32(static_cast<int>(x))}; }
+  static RIGSTREAM_INLINE I32x4 shl(I32x4 a, uint32_t n) {
+    return I32x4{_mm_sll_epi32(a.v, _mm_cvtsi32_si128(static_cast<int>(n)))};
+  }
+  static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) { return I32x4{_mm_srai_epi32(a.v, 1)}; }
+  static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
+    const __m128i zero = _mm_setzero_si128();
+    const __m128i count = _mm_cvtsi32_si128(static_cast<int>(k));
+    const __m128i lo = _mm_unpacklo_epi8(p.v, zero), hi = _mm_unpackhi_epi8(p.v, zero);
+    out[0].v = _mm_sll_epi32(_mm_unpacklo_epi16(lo, zero), count);
+    out[1].v = _mm_sll_epi32(_mm_unpackhi_epi16(lo, zero), count);
+    out[2].v = _mm_sll_epi32(_mm_unpacklo_epi16(hi, zero), count);
+    out[3].v = _mm_sll_epi32(_mm_unpackhi_epi16(hi, zero), count);
+  }
+  static RIGSTREAM_INLINE void transpose(I32x4& a, I32x4& b, I32x4& c, I32x4& d) {
+    const __m128i t0 = _mm_unpacklo_epi32(a.v, b.v), t1 = _mm_unpacklo_epi32(c.v, d.v);
+    const __m128i t2 = _mm_unpackhi_epi32(a.v, b.v), t3 = _mm_unpackhi_epi32(c.v, d.v);
+    a.v = _mm_unpacklo_epi64(t0, t1);
+    b.v = _mm_unpackhi_epi64(t0, t1);
+    c.v = _mm_unpacklo_epi64(t2, t3);
+    d.v = _mm_unpackhi_epi64(t2, t3);
+  }
+  static RIGSTREAM_INLINE void store_scaled(float* out, I32x4 v, float scale) {
+    _mm_storeu_ps(out, _mm_mul_ps(_mm_set1_ps(scale), _mm_cvtepi32_ps(v.v)));
+  }
+
+#elif defined(RIGSTREAM_SIMD_WASM)
+  static RIGSTREAM_INLINE Planes no_planes() { return Planes{wasm_i32x4_splat(0)}; }
+  static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
+    const v128_t b = wasm_i8x16_shuffle(wasm_i16x8_splat(static_cast<int16_t>(bits)),
+                                        wasm_i16x8_splat(0), 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1);
+    const v128_t select = wasm_i64x2_splat(static_cast<int64_t>(0x8040201008040201ull));
+    const v128_t set = wasm_i8x16_eq(wasm_v128_and(b, select), select);
+    return Planes{wasm_i8x16_sub(wasm_i8x16_add(p.v, p.v), set)};  // 2 * lane + bit (set is -1)
+  }
+  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) { wasm_v128_store(out, p.v); }
+  static RIGSTREAM_INLINE I32x4 load(const int32_t* p) { return I32x4{wasm_v128_load(p)}; }
+  static RIGSTREAM_INLINE void store(int32_t* p, I32x4 v) { wasm_v128_store(p, v.v); }
+  static RIGSTREAM_INLINE I32x4 add(I32x4 a, I32x4 b) { return I32x4{wasm_i32x4_add(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 sub(I32x4 a, I32x4 b) { return I32x4{wasm_i32x4_sub(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, uint32_t m) {
+    return I32x4{wasm_v128_xor(a.v, wasm_i32x4_splat(static_cast<int32_t>(m)))};
+  }
+  static RIGSTREAM_INLINE I32x4 bit_or(I32x4 a, I32x4 b) { return I32x4{wasm_v128_or(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 splat(uint32_t x) { return I32x4{wasm_i32x4_splat(static_cast<int32_t>(x))}; }
+  static RIGSTREAM_INLINE I32x4 shl(I32x4 a, uint32_t n) { return I32x4{wasm_i32x4_shl(a.v, n)}; }
+  static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) { return I32x4{wasm_i32x4_shr(a.v, 1)}; }
+  static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
+    const v128_t lo = wasm_u16x8_extend_low_u8x16(p.v), hi = wasm_u16x8_extend_high_u8x16(p.v);
+    out[0].v = wasm_i32x4_shl(wasm_u32x4_extend_low_u16x8(lo), k);
+    out[1].v = wasm_i32x4_shl(wasm_u32x4_extend_high_u16x8(lo), k);
+    out[2].v = wasm_i32x4_shl(wasm_u32x4_extend_low_u16x8(hi), k);
+    out[3].v = wasm_i32x4_shl(wasm_u32x4_extend_high_u16x8(hi), k);
+  }
+  static RIGSTREAM_INLINE void transpose(I32x4& a, I32x4& b, I32x4& c, I32x4& d) {
+    const v128_t t0 = wasm_i32x4_shuffle(a.v, b.v, 0, 4, 1, 5), t1 = wasm_i32x4_shuffle(c.v, d.v, 0, 4, 1, 5);
+    const v128_t t2 = wasm_i32x4_shuffle(a.v, b.v, 2, 6, 3, 7), t3 = wasm_i32x4_shuffle(c.v, d.v, 2, 6, 3, 7);
+    a.v = wasm_i64x2_shuffle(t0, t1, 0, 2);
+    b.v = wasm_i64x2_shuffle(t0, t1, 1, 3);
+    c.v = wasm_i64x2_shuffle(t2, t3, 0, 2);
+    d.v = wasm_i64x2_shuffle(t2, t3, 1, 3);
+  }
+  static RIGSTREAM_INLINE void store_scaled(float* out, I32x4 v, float scale) {
+    wasm_v128_store(out, wasm_f32x4_mul(wasm_f32x4_splat(scale), wasm_f32x4_convert_i32x4(v.v)));
+  }
+
+#else  // NEON
+  static RIGSTREAM_INLINE Planes no_planes() { return Planes{vdupq_n_u32(0)}; }
+  static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
+    const uint8x16_t b = vcombine_u8(vdup_n_u8(static_cast<uint8_t>(bits)), vdup_n_u8(static_cast<uint8_t>(bits >> 8)));
+    const uint8x16_t select = vreinterpretq_u8_u64(vdupq_n_u64(0x8040201008040201ull));
+    const uint8x16_t set = vtstq_u8(b, select);
+    const uint8x16_t lanes = vreinterpretq_u8_u32(p.v);
+    return Planes{vreinterpretq_u32_u8(vsubq_u8(vaddq_u8(lanes, lanes), set))};
+  }
+  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) { vst1q_u8(out, vreinterpretq_u8_u32(p.v)); }
+  static RIGSTREAM_INLINE I32x4 load(const int32_t* p) { return I32x4{vreinterpretq_u32_s32(vld1q_s32(p))}; }
+  static RIGSTREAM_INLINE void store(int32_t* p, I32x4 v) { vst1q_s32(p, vreinterpretq_s32_u32(v.v)); }
+  static RIGSTREAM_INLINE I32x4 add(I32x4 a, I32x4 b) { return I32x4{vaddq_u32(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 sub(I32x4 a, I32x4 b) { return I32x4{vsubq_u32(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, uint32_t m) { return I32x4{veorq_u32(a.v, vdupq_n_u32(m))}; }
+  static RIGSTREAM_INLINE I32x4 bit_or(I32x4 a, I32x4 b) { return I32x4{vorrq_u32(a.v, b.v)}; }
+  static RIGSTREAM_INLINE I32x4 splat(uint32_t x) { return I32x4{vdupq_n_u32(x)}; }
+  static RIGSTREAM_INLINE I32x4 shl(I32x4 a, uint32_t n) {
+    return I32x4{vshlq_u32(a.v, vdupq_n_s32(static_cast<int32_t>(n)))};
+  }
+  static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) {
+    return I32x4{vreinterpretq_u32_s32(vshrq_n_s32(vreinterpretq_s32_u32(a.v), 1))};
+  }
+  static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
+    const uint8x16_t bytes = vreinterpretq_u8_u32(p.v);
+    const uint16x8_t lo = vmovl_u8(vget_low_u8(bytes)), hi = vmovl_u8(vget_high_u8(bytes));
+    const int32x4_t count = vdupq_n_s32(static_cast<int32_t>(k));
+    out[0].v = vshlq_u32(vmovl_u16(vget_low_u16(lo)), count);
+    out[1].v = vshlq_u32(vmovl_u16(vget_high_u16(lo)), count);
+    out[2].v = vshlq_u32(vmovl_u16(vget_low_u16(hi)), count);
+    out[3].v = vshlq_u32(vmovl_u16(vget_high_u16(hi)), count);
+  }
+  static RIGSTREAM_INLINE void transpose(I32x4& a, I32x4& b, I32x4& c, I32x4& d) {
+    const uint32x4x2_t ab = vtrnq_u32(a.v, b.v), cd = vtrnq_u32(c.v, d.v);
+    a.v = vcombine_u32(vget_low_u32(ab.val[0]), vget_low_u32(cd.val[0]));
+    b.v = vcombine_u32(vget_low_u32(ab.val[1]), vget_low_u32(cd.val[1]));
+    c.v = vcombine_u32(vget_high_u32(ab.val[0]), vget_high_u32(cd.val[0]));
+    d.v = vcombine_u32(vget_high_u32(ab.val[1]), vget_high_u32(cd.val[1]));
+  }
+  static RIGSTREAM_INLINE void store_scaled(float* out, I32x4 v, float scale) {
+    vst1q_f32(out, vmulq_f32(vdupq_n_f32(scale), vcvtq_f32_s32(vreinterpretq_s32_u32(v.v))));
+  }
+#endif
+};
+#endif  // RIGSTREAM_HAVE_SIMD
+
+#if defined(RIGSTREAM_HAVE_SIMD) && !defined(RIGSTREAM_ZFP_SCALAR)
+using DefaultIsa = SimdIsa;
+#else
+using DefaultIsa = ScalarIsa;
+#endif
+
+}  // namespace zfp
+}  // namespace rigstream
