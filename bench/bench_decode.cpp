@@ -1,10 +1,11 @@
-// rigstream_bench — decode throughput of rigstream's own zfp decoder against libzfp on the same
-// streams, and of the whole segment decoder (JSON + base64 + zfp). Not a test: it prints a table.
+// rigstream_bench — decode throughput of rigstream's own zfp decoder (its default kernel, SIMD on
+// x86-64, and its scalar kernel) against libzfp on the same streams, and of the whole segment
+// decoder (JSON + base64 + zfp). Not a test: it prints tables.
 //
-// Data: a match-like segment of 20-joint rigs whose quaternions are sums of sines, normalised,
-// and whose root locations follow smooth paths; each field is a 2D float32 zfp stream
-// (components x frames). Each timing is the best of --runs runs; a run repeats its work until it
-// lasts at least --min-ms milliseconds.
+// Data: match-like segments (10 s and 1 s at 30 fps) of 20-joint rigs whose quaternions are sums
+// of sines, normalised, and whose root locations follow smooth paths; each field is a 2D float32
+// zfp stream (components x frames). Each timing is the best of --runs runs; a run repeats its
+// work until it lasts at least --min-ms milliseconds; the runs of the compared passes alternate.
 #include <zfp.h>
 
 #include <chrono>
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <initializer_list>
 #include <random>
 #include <string>
@@ -29,7 +31,7 @@ using rigstream::tools::ZfpSettings;
 
 struct Options {
   int rigs = 23;
-  int frames = 300;
+  std::vector<int> frames = {300, 30};
   int runs = 7;
   double min_ms = 100;
 };
@@ -50,11 +52,11 @@ std::vector<float> smooth_curves(std::mt19937& rng, int components, int frames, 
   return out;
 }
 
-RawSegment make_match(const Options& options) {
+RawSegment make_match(const Options& options, int frames) {
   std::mt19937 rng(2026);
   RawSegment segment;
   segment.startFrame = 1000;
-  segment.endFrame = 1000 + options.frames - 1;
+  segment.endFrame = 1000 + frames - 1;
   for (int r = 0; r < options.rigs; ++r) {
     RawRig rig;
     rig.id = "player" + std::to_string(r);
@@ -63,14 +65,14 @@ RawSegment make_match(const Options& options) {
     rig.numRot = 20;
     rig.numOff = 4;
     rig.numLen = 20;
-    rig.loc = smooth_curves(rng, 3, options.frames, 20);
-    rig.boneRot = smooth_curves(rng, 80, options.frames, 1);
+    rig.loc = smooth_curves(rng, 3, frames, 20);
+    rig.boneRot = smooth_curves(rng, 80, frames, 1);
     for (size_t q = 0; q + 3 < rig.boneRot.size(); q += 4) {  // unit quaternions
       float* v = &rig.boneRot[q];
       const float norm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
       for (int k = 0; k < 4; ++k) v[k] /= norm > 0 ? norm : 1;
     }
-    rig.boneOff = smooth_curves(rng, 12, options.frames, 0.15f);
+    rig.boneOff = smooth_curves(rng, 12, frames, 0.15f);
     rig.boneLen = smooth_curves(rng, 20, 1, 0.3f);
     for (float& len : rig.boneLen) len = 0.35f + 0.1f * len;
     segment.rigs.push_back(std::move(rig));
@@ -117,24 +119,23 @@ double run_seconds(const Options& options, Pass&& pass) {
   return elapsed / passes;
 }
 
-// Best seconds per pass of each of two passes; their runs alternate so that a change of machine
-// load between runs hits both alike.
-template <class PassA, class PassB>
-void best_seconds_pair(const Options& options, PassA&& a, PassB&& b, double& best_a, double& best_b) {
-  best_a = best_b = 1e300;
-  for (int run = 0; run < options.runs; ++run) {
-    best_a = std::min(best_a, run_seconds(options, a));
-    best_b = std::min(best_b, run_seconds(options, b));
-  }
+// Best seconds per pass of each pass; their runs alternate so that a change of machine load
+// between runs hits all alike.
+std::vector<double> best_seconds(const Options& options, const std::vector<std::function<void()>>& passes) {
+  std::vector<double> best(passes.size(), 1e300);
+  for (int run = 0; run < options.runs; ++run)
+    for (size_t i = 0; i < passes.size(); ++i) best[i] = std::min(best[i], run_seconds(options, passes[i]));
+  return best;
 }
 
-bool ours_decode(const std::vector<Stream>& streams, std::vector<std::vector<float>>& out) {
+bool ours_decode(const std::vector<Stream>& streams, std::vector<std::vector<float>>& out,
+                 rigstream::zfp::Kernel kernel = rigstream::zfp::Kernel::automatic) {
   for (size_t i = 0; i < streams.size(); ++i) {
     const Stream& s = streams[i];
     auto header = rigstream::zfp::read_header(s.bytes.data(), s.bytes.size(), s.values);
     if (!header) return false;
     const rigstream::Error error = rigstream::zfp::decode_to_float(
-        s.bytes.data(), s.bytes.size(), header.value(), out[i].data(), out[i].size());
+        s.bytes.data(), s.bytes.size(), header.value(), out[i].data(), out[i].size(), kernel);
     if (error.code != rigstream::ErrorCode::ok) return false;
   }
   return true;
@@ -161,29 +162,39 @@ bool libzfp_decode(std::vector<Stream>& streams, std::vector<std::vector<float>>
 struct Row {
   std::string name;
   uint64_t values = 0, compressed = 0;
-  double ours = 0, libzfp = 0;  // seconds per pass
-  bool identical = false;
+  double ours = 0, scalar = 0, libzfp = 0;  // seconds per pass: default kernel, scalar kernel, libzfp
+  bool identical = false;                   // both kernels give libzfp's bits
 };
+
+bool same_outputs(const std::vector<std::vector<float>>& a, const std::vector<std::vector<float>>& b) {
+  for (size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(a[i].data(), b[i].data(), 4 * a[i].size()) != 0) return false;
+  return true;
+}
 
 Row bench_streams(const Options& options, const std::string& name, const RawSegment& match,
                   const ZfpSettings& settings) {
   std::vector<Stream> streams = compress_match(match, settings);
-  std::vector<std::vector<float>> ours(streams.size()), theirs(streams.size());
+  std::vector<std::vector<float>> ours(streams.size()), scalar(streams.size()), theirs(streams.size());
   Row row;
   row.name = name;
   for (size_t i = 0; i < streams.size(); ++i) {
     ours[i].resize(streams[i].values);
+    scalar[i].resize(streams[i].values);
     theirs[i].resize(streams[i].values);
     row.values += streams[i].values;
     row.compressed += streams[i].bytes.size();
   }
-  const bool decoded = ours_decode(streams, ours) && libzfp_decode(streams, theirs);
-  row.identical = decoded;
-  for (size_t i = 0; decoded && i < streams.size(); ++i) {
-    row.identical = row.identical && std::memcmp(ours[i].data(), theirs[i].data(), 4 * ours[i].size()) == 0;
-  }
-  best_seconds_pair(options, [&] { ours_decode(streams, ours); },
-                    [&] { libzfp_decode(streams, theirs); }, row.ours, row.libzfp);
+  const auto scalar_kernel = rigstream::zfp::Kernel::scalar;
+  row.identical = ours_decode(streams, ours) && ours_decode(streams, scalar, scalar_kernel) &&
+                  libzfp_decode(streams, theirs) && same_outputs(ours, theirs) &&
+                  same_outputs(scalar, theirs);
+  const auto best = best_seconds(options, {[&] { ours_decode(streams, ours); },
+                                           [&] { ours_decode(streams, scalar, scalar_kernel); },
+                                           [&] { libzfp_decode(streams, theirs); }});
+  row.ours = best[0];
+  row.scalar = best[1];
+  row.libzfp = best[2];
   return row;
 }
 
@@ -211,9 +222,10 @@ SegmentRow bench_segment(const Options& options, const std::string& name, const 
   }
   row.values = first.value().arena.size();
   rigstream::SegmentDecoder decoder;
-  best_seconds_pair(options, [&] { (void)rigstream::decode_segment(bytes, json.size()); },
-                    [&] { (void)decoder.decode(bytes, json.size()); }, row.fresh_seconds,
-                    row.reused_seconds);
+  const auto best = best_seconds(options, {[&] { (void)rigstream::decode_segment(bytes, json.size()); },
+                                           [&] { (void)decoder.decode(bytes, json.size()); }});
+  row.fresh_seconds = best[0];
+  row.reused_seconds = best[1];
   return row;
 }
 
@@ -228,12 +240,40 @@ bool parse_args(int argc, char** argv, Options& options) {
     const std::string arg = argv[i];
     const char* value = i + 1 < argc ? argv[i + 1] : nullptr;
     if (arg == "--rigs" && value) options.rigs = std::atoi(argv[++i]);
-    else if (arg == "--frames" && value) options.frames = std::atoi(argv[++i]);
+    else if (arg == "--frames" && value) options.frames = {std::atoi(argv[++i])};
     else if (arg == "--runs" && value) options.runs = std::atoi(argv[++i]);
     else if (arg == "--min-ms" && value) options.min_ms = std::atof(argv[++i]);
     else return false;
   }
-  return options.rigs > 0 && options.frames > 1 && options.runs > 0 && options.min_ms >= 0;
+  return options.rigs > 0 && options.frames[0] > 1 && options.runs > 0 && options.min_ms >= 0;
+}
+
+struct Config {
+  std::string name;
+  ZfpSettings settings;
+  int frames = 0;
+};
+
+std::vector<Config> configs_of(const Options& options) {
+  std::vector<Config> configs;
+  for (int frames : options.frames) {
+    const std::string suffix = ", " + std::to_string(frames) + " f";
+    Config c;
+    c.frames = frames;
+    c.name = "acc 1e-4" + suffix;
+    c.settings.tolerance = 1e-4;
+    configs.push_back(c);
+    c.name = "acc 1e-3" + suffix;
+    c.settings.tolerance = 1e-3;
+    configs.push_back(c);
+    c = Config{};
+    c.frames = frames;
+    c.name = "rate 16" + suffix;
+    c.settings.mode = rigstream::tools::ZfpMode::rate;
+    c.settings.rate = 16;
+    configs.push_back(c);
+  }
+  return configs;
 }
 
 }  // namespace
@@ -244,52 +284,53 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: rigstream_bench [--rigs N] [--frames N] [--runs N] [--min-ms MS]\n");
     return 2;
   }
-  const RawSegment match = make_match(options);
-  std::printf("data: %d rigs x %d frames (20 joints: loc, boneRot, boneOff, boneLen), float32, "
-              "2D layout; best of %d runs\n\n", options.rigs, options.frames, options.runs);
+  std::string sizes;
+  for (int frames : options.frames) sizes += (sizes.empty() ? "" : " and ") + std::to_string(frames);
+  std::printf("data: %d rigs x %s frames (20 joints: loc, boneRot, boneOff, boneLen), float32, "
+              "2D layout; best of %d runs; default zfp kernel: %s\n\n", options.rigs, sizes.c_str(),
+              options.runs, rigstream::zfp::kernel_name(rigstream::zfp::Kernel::automatic));
+  const std::vector<Config> configs = configs_of(options);
 
-  struct Config { const char* name; ZfpSettings settings; };
-  std::vector<Config> configs(3);
-  configs[0].name = "accuracy 1e-4";
-  configs[0].settings.tolerance = 1e-4;
-  configs[1].name = "accuracy 1e-3";
-  configs[1].settings.tolerance = 1e-3;
-  configs[2].name = "rate 16";
-  configs[2].settings.mode = rigstream::tools::ZfpMode::rate;
-  configs[2].settings.rate = 16;
-
-  std::printf("zfp decode (%s)\n", "values/s and MB/s of float32 output");
-  std::printf("| %-14s | %9s | %6s | %13s | %9s | %13s | %11s | %12s | %9s |\n", "streams", "values",
-              "bits/v", "ours values/s", "ours MB/s", "libzfp vals/s", "libzfp MB/s", "ours/libzfp",
-              "identical");
-  print_rule({16, 11, 8, 15, 11, 15, 13, 14, 11});
+  std::printf("zfp decode (values/s of float32 output): ours = default kernel, scalar = scalar kernel\n");
+  std::printf("| %-18s | %7s | %6s | %13s | %13s | %13s | %11s | %13s | %9s |\n", "streams", "values",
+              "bits/v", "ours values/s", "scalar vals/s", "libzfp vals/s", "ours/libzfp",
+              "ours/scalar", "identical");
+  print_rule({20, 9, 8, 15, 15, 15, 13, 15, 11});
   bool all_identical = true;
+  std::vector<Row> zfp_rows;
   for (const Config& config : configs) {
-    const Row row = bench_streams(options, config.name, match, config.settings);
+    const Row row = bench_streams(options, config.name, make_match(options, config.frames), config.settings);
+    zfp_rows.push_back(row);
     all_identical = all_identical && row.identical;
     const double values = static_cast<double>(row.values);
-    std::printf("| %-14s | %9llu | %6.2f | %13.4g | %9.1f | %13.4g | %11.1f | %11.2fx | %9s |\n",
+    std::printf("| %-18s | %7llu | %6.2f | %13.4g | %13.4g | %13.4g | %10.2fx | %12.2fx | %9s |\n",
                 row.name.c_str(), static_cast<unsigned long long>(row.values),
                 8.0 * static_cast<double>(row.compressed) / values, values / row.ours,
-                4 * values / row.ours / 1e6, values / row.libzfp, 4 * values / row.libzfp / 1e6,
-                row.libzfp / row.ours, row.identical ? "yes" : "NO");
+                values / row.scalar, values / row.libzfp, row.libzfp / row.ours,
+                row.scalar / row.ours, row.identical ? "yes" : "NO");
   }
 
+  // End to end with libzfp would need a segment decoder built on libzfp; its time is estimated
+  // as ours minus our zfp time plus libzfp's on the same streams (both measured above).
   std::printf("\nend-to-end segment decode (JSON + base64 + zfp): fresh = decode_segment, "
-              "reused = one SegmentDecoder\n");
-  std::printf("| %-14s | %11s | %9s | %13s | %11s | %11s | %13s | %14s |\n", "segment", "JSON bytes",
-              "values", "fresh vals/s", "fresh MB/s", "fresh seg/s", "reused MB/s", "reused seg/s");
-  print_rule({16, 13, 11, 15, 13, 13, 15, 16});
+              "reused = one SegmentDecoder;\nwith libzfp (est.) = reused - ours zfp + libzfp zfp\n");
+  std::printf("| %-18s | %10s | %7s | %12s | %11s | %11s | %12s | %21s | %15s |\n", "segment",
+              "JSON bytes", "values", "fresh vals/s", "fresh MB/s", "reused MB/s", "reused seg/s",
+              "w/ libzfp (est.) MB/s", "ours/libzfp e2e");
+  print_rule({20, 12, 9, 14, 13, 13, 14, 23, 16});
   bool all_ok = true;
-  for (const Config& config : configs) {
-    const SegmentRow row = bench_segment(options, config.name, match, config.settings);
+  for (size_t i = 0; i < configs.size(); ++i) {
+    const Config& config = configs[i];
+    const SegmentRow row = bench_segment(options, config.name, make_match(options, config.frames), config.settings);
     all_ok = all_ok && row.ok;
     if (!row.ok) continue;
-    std::printf("| %-14s | %11llu | %9llu | %13.4g | %11.1f | %11.1f | %13.1f | %14.1f |\n",
+    const double with_libzfp = row.reused_seconds - zfp_rows[i].ours + zfp_rows[i].libzfp;
+    std::printf("| %-18s | %10llu | %7llu | %12.4g | %11.1f | %11.1f | %12.1f | %21.1f | %15.2fx |\n",
                 row.name.c_str(), static_cast<unsigned long long>(row.json_bytes),
                 static_cast<unsigned long long>(row.values), row.values / row.fresh_seconds,
-                row.json_bytes / row.fresh_seconds / 1e6, 1.0 / row.fresh_seconds,
-                row.json_bytes / row.reused_seconds / 1e6, 1.0 / row.reused_seconds);
+                row.json_bytes / row.fresh_seconds / 1e6, row.json_bytes / row.reused_seconds / 1e6,
+                1.0 / row.reused_seconds, row.json_bytes / with_libzfp / 1e6,
+                with_libzfp / row.reused_seconds);
   }
   return all_identical && all_ok ? 0 : 1;
 }

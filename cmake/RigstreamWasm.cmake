@@ -12,6 +12,9 @@
 # The package picks one at load time with WebAssembly.validate on a SIMD probe.
 
 option(RIGSTREAM_WASM_SIMD "Build the WebAssembly module with WASM SIMD (-msimd128)" ON)
+# A profiling build (tools/build-wasm.sh --profiling): the same optimised code with a names
+# section, so that node --cpu-prof and browser profilers show C++ function names.
+option(RIGSTREAM_WASM_PROFILING "Keep function names in the module (--profiling-funcs)" OFF)
 
 if(RIGSTREAM_WASM_SIMD)
   set(RIGSTREAM_WASM_VARIANT simd)
@@ -27,6 +30,9 @@ set(RIGSTREAM_WASM_COMPILE_FLAGS -fno-exceptions -fno-rtti ${RIGSTREAM_WASM_ISA_
 foreach(lib rigstream_core rigstream_simdjson)
   target_compile_options(${lib} PRIVATE ${RIGSTREAM_WASM_COMPILE_FLAGS})
 endforeach()
+# Each module holds one zfp kernel: the WASM SIMD one (src/zfp/simd.h) with -msimd128, the scalar
+# one without. Native builds hold both, for the tests.
+target_compile_definitions(rigstream_core PRIVATE RIGSTREAM_ZFP_ONE_KERNEL)
 # simdjson warns that wasm32 is not 64-bit; its portable fallback kernel is what we want.
 target_compile_options(rigstream_simdjson PRIVATE -O3 -Wno-\#pragma-messages)
 
@@ -77,6 +83,9 @@ target_link_options(rigstream_wasm PRIVATE
   -lexports.js
   "SHELL:-s EXPORTED_RUNTIME_METHODS=[]"
   "SHELL:-s EXPORTED_FUNCTIONS=[${RIGSTREAM_WASM_EXPORT_LIST}]")
+if(RIGSTREAM_WASM_PROFILING)
+  target_link_options(rigstream_wasm PRIVATE --profiling-funcs)
+endif()
 
 # The JavaScript constants generator (cmake/RigstreamAbi.cmake), compiled from the same sources
 # and settings as the module so that what it prints describes this very build. A node program:

@@ -5,7 +5,8 @@
 // bit patterns from the input, NaNs and infinities included, or a smooth signal). libzfp
 // compresses the field with a full header and decompresses it; our decoder must read the same
 // header and give exactly libzfp's values, bit for bit (float fields through decode_to_float,
-// float64 fields through decode_to_double, and decode_to_float as their C++ rounding).
+// float64 fields through decode_to_double, and decode_to_float as their C++ rounding), and the
+// scalar kernel exactly what the default (SIMD) kernel gives.
 //
 // Expected errors: libzfp's encoder and decoder disagree about where some streams end: reversible
 // ones with minbits > 1 (native_tests/test_zfp_decoder.cpp) and, found by this target, any whose
@@ -170,6 +171,21 @@ void check_inconsistent(const std::vector<uint8_t>& stream, const zfp::Header& h
   (void)expected;
 }
 
+// The default kernel (SIMD on x86-64) decoded the stream; the scalar one must give the same
+// errors and the same bits, so every stream of this target runs through both.
+void check_scalar_kernel_agrees(const uint8_t* stream, size_t size, const zfp::Header& h, const Error& ed,
+                                const Error& ef, const std::vector<double>& ours, const std::vector<float>& ours_f) {
+  std::vector<double> scalar(ours.size());
+  std::vector<float> scalar_f(ours.size());
+  const Error sd = zfp::decode_to_double(stream, size, h, scalar.data(), scalar.size(), zfp::Kernel::scalar);
+  const Error sf = zfp::decode_to_float(stream, size, h, scalar_f.data(), scalar_f.size(), zfp::Kernel::scalar);
+  fuzz::require(sd.code == ed.code && sf.code == ef.code, "the scalar and default zfp kernels disagree on an error");
+  if (ed.code == ErrorCode::ok)
+    fuzz::require(std::memcmp(scalar.data(), ours.data(), 8 * ours.size()) == 0, "scalar kernel's doubles differ");
+  if (ef.code == ErrorCode::ok)
+    fuzz::require(std::memcmp(scalar_f.data(), ours_f.data(), 4 * ours_f.size()) == 0, "scalar kernel's floats differ");
+}
+
 template <class T>
 void check_field(const std::vector<T>& values, const std::vector<size_t>& shape, const ZfpConfig& config) {
   std::vector<uint8_t> stream;
@@ -189,6 +205,7 @@ void check_field(const std::vector<T>& values, const std::vector<size_t>& shape,
   std::vector<float> ours_f(count);
   const Error ed = zfp::decode_to_double(stream.data(), stream.size(), h, ours.data(), count);
   const Error ef = zfp::decode_to_float(stream.data(), stream.size(), h, ours_f.data(), count);
+  check_scalar_kernel_agrees(stream.data(), stream.size(), h, ed, ef, ours, ours_f);
   if (consumed != stream.size()) {
     check_inconsistent(stream, h, consumed, ed, ef, expected);
     return;

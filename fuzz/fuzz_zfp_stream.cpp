@@ -4,7 +4,8 @@
 // (read_header then decode); odd = a header-less stream (the JSON "zfp" extension) whose type,
 // value count and mode parameters come from the next bytes. Both decode entry points run.
 // Invariants: errors carry documented codes, a decode never touches memory outside its input
-// and output (ASan), and decode_to_float and decode_to_double agree on success and on failure.
+// and output (ASan), decode_to_float and decode_to_double agree on success and on failure, and
+// the scalar zfp kernel gives exactly what the default (SIMD) one gives.
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -66,6 +67,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const Error ef = zfp::decode_to_float(stream, stream_size, h, as_float.data(), count);
   const Error ed = zfp::decode_to_double(stream, stream_size, h, as_double.data(), count);
   fuzz::require(ef.code == ed.code, "float and double decoding disagree about the stream");
+  {  // the scalar kernel must read hostile streams exactly as the default (SIMD) kernel does
+    std::vector<float> scalar(count);
+    const Error es = zfp::decode_to_float(stream, stream_size, h, scalar.data(), count, zfp::Kernel::scalar);
+    fuzz::require(es.code == ef.code, "the scalar and default zfp kernels disagree about the stream");
+    fuzz::require(es.code != ErrorCode::ok || std::memcmp(scalar.data(), as_float.data(), 4 * count) == 0,
+                  "the scalar and default zfp kernels decode different floats");
+  }
   if (ef.code != ErrorCode::ok) {
     fuzz::require_documented(ef);
     return 0;

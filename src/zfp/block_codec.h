@@ -34,34 +34,82 @@ struct Traits<double> {
   static constexpr UInt negabinary_mask = 0xaaaaaaaaaaaaaaaaull;
 };
 
-// Reads the zeros of a run-length code up to and including its terminating one, a buffered
-// word at a time: each zero moves to the next coefficient, and the run also ends without a one
+// Reads the zeros of a run-length code up to and including its terminating one, a window of
+// bits at a time: each zero moves to the next coefficient, and the run also ends without a one
 // when the last coefficient or the bit budget is reached (the one is then implied, as in zfp).
 // Returns the coefficient the run stops at; `bits` is the budget left.
 template <uint32_t Size>
 RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bits) {
+  constexpr uint32_t window = BitReader::kWindowBits;
   for (;;) {
     const uint32_t limit = (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
     if (limit == 0) return n;
-    if (in.available() == 0) in.refill();
-    const uint64_t buffer = in.peek_buffer();
-    const uint32_t available = in.available();
-    uint32_t zeros = buffer ? static_cast<uint32_t>(__builtin_ctzll(buffer)) : 64;
-    if (zeros > available) zeros = available;
-    if (zeros >= limit) {  // out of room before any one: the zeros read so far are all there is
-      in.consume(limit);
+    const uint64_t w = in.peek();
+    const uint32_t zeros = w ? static_cast<uint32_t>(__builtin_ctzll(w)) : 64;
+    if (zeros >= limit && limit <= window) {  // out of room before any one
+      in.advance(limit);
       bits -= limit;
       return n + limit;
     }
-    if (zeros < available) {  // a one ends the run
-      in.consume(zeros + 1);
+    if (zeros < window) {  // a one ends the run (zeros < limit)
+      in.advance(zeros + 1);
       bits -= zeros + 1;
       return n + zeros;
     }
-    in.consume(zeros);  // the whole buffer was zeros: continue with the next word
-    bits -= zeros;
-    n += zeros;
+    in.advance(window);  // a whole window of zeros: continue after it
+    bits -= window;
+    n += window;
   }
+}
+
+// One bit plane of a block of up to 16 coefficients from a single window of the stream (see
+// decode_ints): the n known coefficients' bits verbatim, then the group tests and runs. A plane
+// takes at most n + 2 (Size - n) + 1 <= 2 Size + 1 = 33 bits, so the window always holds it and
+// the loop needs no refill. Returns the plane as a mask; `n` and `bits` are updated.
+template <uint32_t Size>
+RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
+  static_assert(2 * Size + 1 <= BitReader::kWindowBits, "a plane must fit one window");
+  uint64_t w = in.peek();
+  const uint32_t m = n < bits ? n : bits;
+  bits -= m;
+  uint64_t x = w & BitReader::low_mask(m);
+  w >>= m;
+  uint32_t used = m;
+  while (n < Size && bits) {
+    --bits;
+    const bool significant = w & 1;
+    w >>= 1;
+    ++used;
+    if (!significant) break;
+    const uint32_t limit = (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
+    const uint32_t zeros = w ? static_cast<uint32_t>(__builtin_ctzll(w)) : 64;
+    const uint32_t run = zeros < limit ? zeros : limit;  // zeros before the next significant one
+    const uint32_t consumed = zeros < limit ? zeros + 1 : limit;  // its one, unless implied
+    w >>= consumed;
+    used += consumed;
+    bits -= consumed;
+    n += run;
+    x |= uint64_t{1} << n;
+    ++n;
+  }
+  in.advance(used);
+  return x;
+}
+
+// One bit plane of a larger block, read bit by bit and run by run.
+template <uint32_t Size>
+RIGSTREAM_INLINE uint64_t decode_large_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
+  const uint32_t m = n < bits ? n : bits;
+  bits -= m;
+  uint64_t x = in.read_bits(m);
+  while (n < Size && bits) {
+    --bits;
+    if (!in.read_bit()) break;
+    n = skip_zero_run<Size>(in, n, bits);
+    x |= uint64_t{1} << n;
+    ++n;
+  }
+  return x;
 }
 
 // Where decode_ints adds the planes collected in byte lanes (the lowest of them is plane k):
@@ -130,15 +178,11 @@ uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt
   uint32_t k = intprec;
   while (bits && k > kmin) {
     --k;
-    const uint32_t m = n < bits ? n : bits;
-    bits -= m;
-    uint64_t x = in.read_bits(m);
-    while (n < Size && bits) {
-      --bits;
-      if (!in.read_bit()) break;
-      n = skip_zero_run<Size>(in, n, bits);
-      x |= uint64_t{1} << n;
-      ++n;
+    uint64_t x;
+    if constexpr (Size <= 16) {
+      x = decode_small_plane<Size>(in, n, bits);
+    } else {
+      x = decode_large_plane<Size>(in, n, bits);
     }
     for (uint32_t j = 0; j < kChunks; ++j) lanes[j] = Isa::push_plane(lanes[j], static_cast<uint32_t>(x >> (16 * j)) & 0xffff);
     if (++pending == 8) {
