@@ -4,6 +4,7 @@
 // every .wasm and .js file in dist/.
 //
 // Usage: node bench/wasm-decode.mjs [--cli build/rigstream] [--quick]
+// Every cell is the best of ROUNDS rounds; within a row the rounds of all columns alternate.
 // Segments: realistic motion (smooth root paths, normalised joint quaternions from slowly varying
 // angles) of 22 humanoids + a ball, encoded by the native encoder (libzfp) in several settings.
 import { execFileSync } from 'node:child_process';
@@ -19,8 +20,8 @@ const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
 const cli = resolve(args.includes('--cli') ? args[args.indexOf('--cli') + 1] : join(root, 'build/rigstream'));
 const quick = args.includes('--quick');
-const ROUND_SECONDS = quick ? 0.15 : 0.4;
-const ROUNDS = quick ? 3 : 5;
+const ROUND_SECONDS = quick ? 0.15 : 0.3;
+const ROUNDS = quick ? 3 : 7;
 
 function quaternion(ax, ay, az) {  // from XYZ angles: a smooth, normalised rotation
   const [cx, sx, cy, sy, cz, sz] = [Math.cos(ax / 2), Math.sin(ax / 2), Math.cos(ay / 2), Math.sin(ay / 2), Math.cos(az / 2), Math.sin(az / 2)];
@@ -48,31 +49,35 @@ function rawMatch(frames) {
   return { version: '0.3.0', startFrame: 0, endFrame: frames - 1, fps: 30, rigs };
 }
 
-// Best throughput (runs per second) of `fn` over ROUNDS rounds of about ROUND_SECONDS each.
-function measure(fn) {
-  const start = performance.now();
-  let calibration = 0;
-  while (performance.now() - start < 50) { fn(); calibration++; }
-  const perRound = Math.max(1, Math.round((calibration / 0.05) * ROUND_SECONDS));
-  let best = 0;
-  for (let round = 0; round < ROUNDS; round++) {
-    const t0 = performance.now();
-    for (let i = 0; i < perRound; i++) fn();
-    best = Math.max(best, perRound / ((performance.now() - t0) / 1000));
+// A round of `fn`: calls per second over about ROUND_SECONDS (calibrated on its first use).
+function jsRound(fn) {
+  if (!fn.perRound) {
+    const start = performance.now();
+    let calibration = 0;
+    while (performance.now() - start < 50) { fn(); calibration++; }
+    fn.perRound = Math.max(1, Math.round((calibration / 0.05) * ROUND_SECONDS));
   }
-  return best;
+  const t0 = performance.now();
+  for (let i = 0; i < fn.perRound; i++) fn();
+  return fn.perRound / ((performance.now() - t0) / 1000);
 }
 
-// Segments/s of the native CLI: one SegmentDecoder for all decodes (as an rs_decoder, and so the
-// WASM decoder, works), or with `extra` = ['--no-reuse'] a new JSON parser per decode.
-function nativeRate(file, bytes, extra = []) {
-  let best = 0;
+// A round of the native CLI, in segments/s: one SegmentDecoder for all decodes (as an rs_decoder,
+// and so the WASM decoder, works), or with `extra` = ['--no-reuse'] a new JSON parser per decode.
+function nativeRound(file, bytes, extra = []) {
+  const repeat = Math.max(10, Math.round((ROUND_SECONDS * 40e6) / bytes));
+  const out = execFileSync(cli, ['decode', file, '--repeat', String(repeat), ...extra], { encoding: 'utf8' });
+  const match = out.match(/([\d.e+]+) segments\/s/);
+  if (!match) throw new Error(`unexpected output of rigstream decode: ${out}`);
+  return Number(match[1]);
+}
+
+// Best rate of each of the given rounds over ROUNDS; the rounds of all of them alternate, so a
+// change of machine load (the machine is shared) hits every column of a row alike.
+function bestRates(rounds) {
+  const best = rounds.map(() => 0);
   for (let round = 0; round < ROUNDS; round++) {
-    const repeat = Math.max(10, Math.round((ROUND_SECONDS * 40e6) / bytes));
-    const out = execFileSync(cli, ['decode', file, '--repeat', String(repeat), ...extra], { encoding: 'utf8' });
-    const match = out.match(/([\d.e+]+) segments\/s/);
-    if (!match) throw new Error(`unexpected output of rigstream decode: ${out}`);
-    best = Math.max(best, Number(match[1]));
+    rounds.forEach((run, i) => { best[i] = Math.max(best[i], run()); });
   }
   return best;
 }
@@ -120,20 +125,26 @@ try {
       const check = decoders.simd.decode(bytes);
       const values = check.rigs.reduce((sum, rig) => sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
       check.free();
-      const native = nativeRate(file, bytes.length);
-      const nativeFresh = nativeRate(file, bytes.length, ['--no-reuse']);
-      const simd = measure(() => decoders.simd.decode(bytes).free());
-      const scalar = measure(() => decoders.scalar.decode(bytes).free());
-      const jsNative64 = measure(() => jsBaseline(text, (s) => Buffer.from(s, 'base64')));
-      const jsPure = measure(() => jsBaseline(text, base64Js));
+      const simdDecode = () => decoders.simd.decode(bytes).free();
+      const scalarDecode = () => decoders.scalar.decode(bytes).free();
+      const jsBuffer = () => jsBaseline(text, (s) => Buffer.from(s, 'base64'));
+      const jsTable = () => jsBaseline(text, base64Js);
+      const [native, nativeFresh, simd, scalar, jsNative64, jsPure] = bestRates([
+        () => nativeRound(file, bytes.length),
+        () => nativeRound(file, bytes.length, ['--no-reuse']),
+        () => jsRound(simdDecode),
+        () => jsRound(scalarDecode),
+        () => jsRound(jsBuffer),
+        () => jsRound(jsTable),
+      ]);
       rows.push({ segment: `23 rigs x ${frames} frames, ${label}`, kb: (bytes.length / 1024).toFixed(0), values, native, nativeFresh, simd, scalar, jsNative64, jsPure, bytes: bytes.length });
     }
   }
   const mb = (rate, bytes) => ((rate * bytes) / 1e6).toFixed(1);
-  console.log('| segment | JSON KiB | native MB/s | native, new parser each MB/s | WASM SIMD MB/s | WASM scalar MB/s | SIMD / native | scalar / native | JSON.parse + Buffer base64 MB/s | JSON.parse + JS base64 MB/s |');
-  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|');
+  console.log('| segment | JSON KiB | native MB/s | native, new parser each MB/s | WASM SIMD MB/s | WASM scalar MB/s | SIMD / native | scalar / native | SIMD / scalar | JSON.parse + Buffer base64 MB/s | JSON.parse + JS base64 MB/s |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|');
   for (const r of rows) {
-    console.log(`| ${r.segment} | ${r.kb} | ${mb(r.native, r.bytes)} | ${mb(r.nativeFresh, r.bytes)} | ${mb(r.simd, r.bytes)} | ${mb(r.scalar, r.bytes)} | ${(r.simd / r.native).toFixed(2)} | ${(r.scalar / r.native).toFixed(2)} | ${mb(r.jsNative64, r.bytes)} | ${mb(r.jsPure, r.bytes)} |`);
+    console.log(`| ${r.segment} | ${r.kb} | ${mb(r.native, r.bytes)} | ${mb(r.nativeFresh, r.bytes)} | ${mb(r.simd, r.bytes)} | ${mb(r.scalar, r.bytes)} | ${(r.simd / r.native).toFixed(2)} | ${(r.scalar / r.native).toFixed(2)} | ${(r.simd / r.scalar).toFixed(2)} | ${mb(r.jsNative64, r.bytes)} | ${mb(r.jsPure, r.bytes)} |`);
   }
   console.log('\n| file | raw bytes | gzip -9 bytes |');
   console.log('|---|---:|---:|');

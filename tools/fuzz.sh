@@ -11,6 +11,9 @@
 #                                       shared machine); FUZZ_SECONDS then bounds the wall time
 #   FUZZ_LOG_DIR=DIR                    keep each target's libFuzzer output in DIR/<target>.log
 #
+# The zfp targets decode every stream with the default zfp kernel (SIMD: SSE2 here) and with the
+# scalar one and require the same errors and bits (src/zfp/simd.h), so both kernels are fuzzed.
+#
 # Seeds: the checked-in corpus, seeds made by fuzz_seeds (the project's own encoder), and, for the
 # run only, the JSONTestSuite files and shared BVH clips cut short from ../shared/data. New corpus
 # entries stay in build-fuzz/fuzz-work/ (not committed). Runs of different targets may overlap.

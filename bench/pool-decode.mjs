@@ -1,0 +1,115 @@
+// Benchmark (not a test): a whole match decoded end to end (file read + decode + SegmentArrays)
+// in Node by one main-thread decoder and by createWorkerDecoder({ workers: n }) for n = 1, 2, 4:
+// wall time, values/s and speed-up over the main thread.
+//
+// Usage: node bench/pool-decode.mjs [--minutes 90] [--workers 1,2,4] [--in-flight K] [--cli build/rigstream]
+//                                    [--dir DIR] [--simd | --scalar]
+// The match is made by `rigstream simulate` (22 players and a ball, 30 fps, 1 s segments, fixed
+// accuracy 1e-4) into a temporary folder that is removed afterwards (--dir DIR reuses or keeps
+// one). The pool gets at most K decodes in flight per worker (default 4), enough to keep every
+// worker busy while the main thread reads the next files; inputs are transferred, not copied.
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
+import { cpus, tmpdir } from 'node:os';
+import { join, resolve, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { performance } from 'node:perf_hooks';
+import { createDecoder, createWorkerDecoder } from 'rigstream';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
+const args = process.argv.slice(2);
+const option = (name, fallback) => (args.includes(name) ? args[args.indexOf(name) + 1] : fallback);
+const minutes = Number(option('--minutes', '90'));
+const workerCounts = option('--workers', '1,2,4').split(',').map(Number);
+const inFlightPerWorker = Number(option('--in-flight', '4'));
+const cli = resolve(option('--cli', join(root, 'build/rigstream')));
+const simd = !args.includes('--scalar');
+if (!(minutes > 0) || workerCounts.some((n) => !(n >= 1 && n <= 64)) || !(inFlightPerWorker >= 1)) {
+  console.error('usage: node bench/pool-decode.mjs [--minutes M] [--workers 1,2,4] [--in-flight K] [--cli PATH] [--dir DIR] [--scalar]');
+  process.exit(2);
+}
+
+const keptDir = option('--dir', null);
+const dir = keptDir ? resolve(keptDir) : mkdtempSync(join(tmpdir(), 'rigstream-pool-'));
+
+function segmentFiles() {
+  return readdirSync(dir).filter((name) => /^seg-\d+\.json$/.test(name)).sort().map((name) => join(dir, name));
+}
+
+function makeMatch() {
+  if (keptDir && existsSync(dir) && segmentFiles().length === Math.round(minutes * 60)) return;
+  const t0 = performance.now();
+  execFileSync(cli, ['simulate', '--out', dir, '--seconds', String(minutes * 60)], { stdio: ['ignore', 'ignore', 'inherit'] });
+  console.log(`made the match with rigstream simulate in ${((performance.now() - t0) / 1000).toFixed(1)} s`);
+}
+
+const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
+  sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
+
+// Main thread: the same work a worker does (decode, toArrays(), free), plus the file reads.
+async function mainThread(files) {
+  const decoder = await createDecoder({ simd });
+  let values = 0, bytes = 0;
+  const t0 = performance.now();
+  for (const file of files) {
+    const input = readFileSync(file);
+    bytes += input.length;
+    const segment = decoder.decode(input);
+    values += valueCount(segment.toArrays());
+    segment.free();
+  }
+  const seconds = (performance.now() - t0) / 1000;
+  decoder.destroy();
+  return { seconds, values, bytes };
+}
+
+// Pool: files read on the main thread and handed over (transferred) as they are read, with at
+// most `workers * inFlightPerWorker` decodes waiting; results counted as they arrive.
+async function pool(files, workers) {
+  const decoder = await createWorkerDecoder({ workers, simd });
+  const limit = workers * inFlightPerWorker;
+  let values = 0, bytes = 0, next = 0;
+  const t0 = performance.now();
+  await new Promise((done, fail) => {
+    let inFlight = 0;
+    const submit = () => {
+      while (inFlight < limit && next < files.length) {
+        const input = readFileSync(files[next++]);
+        const buffer = input.buffer.byteLength === input.length ? input : new Uint8Array(input);
+        bytes += input.length;
+        inFlight++;
+        decoder.decode(buffer, { transfer: true }).then((arrays) => {
+          values += valueCount(arrays);
+          inFlight--;
+          if (next < files.length) submit();
+          else if (inFlight === 0) done();
+        }, fail);
+      }
+    };
+    submit();
+  });
+  const seconds = (performance.now() - t0) / 1000;
+  decoder.terminate();
+  return { seconds, values, bytes };
+}
+
+try {
+  makeMatch();
+  const files = segmentFiles();
+  console.log(`match: ${minutes} min, ${files.length} segments of 1 s, 23 rigs; ${cpus().length} cores; ` +
+    `${simd ? 'SIMD' : 'scalar'} module; Node ${process.version}`);
+  // One untimed pass warms the page cache and the engine's compiled code alike for all rows.
+  await mainThread(files.slice(0, Math.min(files.length, 60)));
+  const base = await mainThread(files);
+  const rows = [{ label: 'main thread, createDecoder()', ...base }];
+  for (const n of workerCounts) rows.push({ label: `createWorkerDecoder({ workers: ${n} })`, ...(await pool(files, n)) });
+  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs main thread |');
+  console.log('|---|---:|---:|---:|---:|');
+  for (const r of rows) {
+    if (r.values !== base.values) throw new Error(`${r.label} decoded ${r.values} values, the main thread ${base.values}`);
+    console.log(`| ${r.label} | ${r.seconds.toFixed(2)} | ${(r.bytes / r.seconds / 1e6).toFixed(1)} | ` +
+      `${(r.values / r.seconds).toExponential(3)} | ${(base.seconds / r.seconds).toFixed(2)} |`);
+  }
+} finally {
+  if (!keptDir) rmSync(dir, { recursive: true, force: true });
+}
