@@ -71,7 +71,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::vector<float> scalar(count);
     const Error es = zfp::decode_to_float(stream, stream_size, h, scalar.data(), count, zfp::Kernel::scalar);
     fuzz::require(es.code == ef.code, "the scalar and default zfp kernels disagree about the stream");
-    fuzz::require(es.code != ErrorCode::ok || std::memcmp(scalar.data(), as_float.data(), 4 * count) == 0,
+    fuzz::require(es.code != ErrorCode::ok || count == 0 ||
+                      std::memcmp(scalar.data(), as_float.data(), 4 * count) == 0,
                   "the scalar and default zfp kernels decode different floats");
   }
   if (ef.code != ErrorCode::ok) {
