@@ -100,10 +100,14 @@ try {
     `${simd ? 'SIMD' : 'scalar'} module; Node ${process.version}`);
   // One untimed pass warms the page cache and the engine's compiled code alike for all rows.
   await mainThread(files.slice(0, Math.min(files.length, 60)));
-  const base = await mainThread(files);
-  const rows = [{ label: 'main thread, createDecoder()', ...base }];
+  // The main thread runs first and last: on a shared machine the better of the two is the base.
+  const first = await mainThread(files);
+  const rows = [{ label: 'main thread, createDecoder()', ...first }];
   for (const n of workerCounts) rows.push({ label: `createWorkerDecoder({ workers: ${n} })`, ...(await pool(files, n)) });
-  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs main thread |');
+  const last = await mainThread(files);
+  rows.push({ label: 'main thread again', ...last });
+  const base = first.seconds <= last.seconds ? first : last;
+  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run |');
   console.log('|---|---:|---:|---:|---:|');
   for (const r of rows) {
     if (r.values !== base.values) throw new Error(`${r.label} decoded ${r.values} values, the main thread ${base.values}`);

@@ -65,34 +65,36 @@ RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bit
 // One bit plane of a block of up to 16 coefficients from a single window of the stream (see
 // decode_ints): the n known coefficients' bits verbatim, then the group tests and runs. A plane
 // takes at most n + 2 (Size - n) + 1 <= 2 Size + 1 = 33 bits, so the window always holds it and
-// the loop needs no refill. Returns the plane as a mask; `n` and `bits` are updated.
-template <uint32_t Size>
+// the loop needs no refill. Returns the plane as a mask; `n` and `bits` are updated. Without a
+// `Budget` (maxbits no block can reach) the budget is never the limit and is not tracked.
+template <uint32_t Size, bool Budget>
 RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
   static_assert(2 * Size + 1 <= BitReader::kWindowBits, "a plane must fit one window");
   uint64_t w = in.peek();
-  const uint32_t m = n < bits ? n : bits;
-  bits -= m;
+  const uint32_t m = !Budget || n < bits ? n : bits;
+  if (Budget) bits -= m;
   uint64_t x = w & BitReader::low_mask(m);
   w >>= m;
   uint32_t used = m;
-  while (n < Size && bits) {
-    --bits;
+  while (n < Size && (!Budget || bits)) {
+    if (Budget) --bits;
     const bool significant = w & 1;
     w >>= 1;
     ++used;
     if (!significant) break;
-    const uint32_t limit = (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
+    const uint32_t limit = !Budget || (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
     const uint32_t zeros = w ? static_cast<uint32_t>(__builtin_ctzll(w)) : 64;
     const uint32_t run = zeros < limit ? zeros : limit;  // zeros before the next significant one
     const uint32_t consumed = zeros < limit ? zeros + 1 : limit;  // its one, unless implied
     w >>= consumed;
     used += consumed;
-    bits -= consumed;
+    if (Budget) bits -= consumed;
     n += run;
     x |= uint64_t{1} << n;
     ++n;
   }
   in.advance(used);
+  if (!Budget) bits -= used;
   return x;
 }
 
@@ -161,7 +163,7 @@ struct CoefficientSink<Isa, uint32_t, Size> {
 // Blocks of up to 64 coefficients collect each plane as a mask and push it into byte lanes
 // (Isa::Planes, 16 coefficients each); every eighth plane the lanes are widened, shifted to their
 // plane and added to the coefficients, instead of adding every set bit to its coefficient.
-template <class Isa, class UInt, uint32_t Size>
+template <class Isa, class UInt, uint32_t Size, bool Budget>
 uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
@@ -180,7 +182,7 @@ uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt
     --k;
     uint64_t x;
     if constexpr (Size <= 16) {
-      x = decode_small_plane<Size>(in, n, bits);
+      x = decode_small_plane<Size, Budget>(in, n, bits);
     } else {
       x = decode_large_plane<Size>(in, n, bits);
     }
@@ -231,8 +233,14 @@ uint32_t decode_many_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec,
 
 template <class Isa, class UInt, uint32_t Size>
 uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* data) {
-  if constexpr (Size <= 64) {
-    return decode_ints<Isa, UInt, Size>(in, maxbits, maxprec, data);
+  if constexpr (Size <= 16) {
+    // Fixed-accuracy and fixed-precision streams have a budget no block can use up: every plane
+    // takes at most 2 Size + 1 bits. Such blocks decode without tracking it.
+    constexpr uint32_t most_bits = 8 * sizeof(UInt) * (2 * Size + 1);
+    if (maxbits >= most_bits) return decode_ints<Isa, UInt, Size, false>(in, maxbits, maxprec, data);
+    return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
+  } else if constexpr (Size <= 64) {
+    return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
   } else {
     return decode_many_ints<UInt, Size>(in, maxbits, maxprec, data);
   }
