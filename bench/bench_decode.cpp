@@ -203,6 +203,7 @@ struct SegmentRow {
   uint64_t values = 0, json_bytes = 0;
   double fresh_seconds = 0;   // decode_segment: a new parser and input copy each call
   double reused_seconds = 0;  // one SegmentDecoder kept across calls, as a stream player does
+  double zfp_ours = 0, zfp_libzfp = 0;  // its zfp streams alone, timed in the same alternation
   bool ok = false;
 };
 
@@ -222,10 +223,17 @@ SegmentRow bench_segment(const Options& options, const std::string& name, const 
   }
   row.values = first.value().arena.size();
   rigstream::SegmentDecoder decoder;
+  std::vector<Stream> streams = compress_match(match, settings);
+  std::vector<std::vector<float>> ours(streams.size()), theirs(streams.size());
+  for (size_t i = 0; i < streams.size(); ++i) ours[i].resize(streams[i].values), theirs[i].resize(streams[i].values);
   const auto best = best_seconds(options, {[&] { (void)rigstream::decode_segment(bytes, json.size()); },
-                                           [&] { (void)decoder.decode(bytes, json.size()); }});
+                                           [&] { (void)decoder.decode(bytes, json.size()); },
+                                           [&] { ours_decode(streams, ours); },
+                                           [&] { libzfp_decode(streams, theirs); }});
   row.fresh_seconds = best[0];
   row.reused_seconds = best[1];
+  row.zfp_ours = best[2];
+  row.zfp_libzfp = best[3];
   return row;
 }
 
@@ -297,10 +305,8 @@ int main(int argc, char** argv) {
               "ours/scalar", "identical");
   print_rule({20, 9, 8, 15, 15, 15, 13, 15, 11});
   bool all_identical = true;
-  std::vector<Row> zfp_rows;
   for (const Config& config : configs) {
     const Row row = bench_streams(options, config.name, make_match(options, config.frames), config.settings);
-    zfp_rows.push_back(row);
     all_identical = all_identical && row.identical;
     const double values = static_cast<double>(row.values);
     std::printf("| %-18s | %7llu | %6.2f | %13.4g | %13.4g | %13.4g | %10.2fx | %12.2fx | %9s |\n",
@@ -311,7 +317,8 @@ int main(int argc, char** argv) {
   }
 
   // End to end with libzfp would need a segment decoder built on libzfp; its time is estimated
-  // as ours minus our zfp time plus libzfp's on the same streams (both measured above).
+  // as ours minus our zfp time plus libzfp's on the same streams, all three timed in one
+  // alternation (the segment's fields are these streams: same settings, same 2D layout).
   std::printf("\nend-to-end segment decode (JSON + base64 + zfp): fresh = decode_segment, "
               "reused = one SegmentDecoder;\nwith libzfp (est.) = reused - ours zfp + libzfp zfp\n");
   std::printf("| %-18s | %10s | %7s | %12s | %11s | %11s | %12s | %21s | %15s |\n", "segment",
@@ -319,12 +326,11 @@ int main(int argc, char** argv) {
               "w/ libzfp (est.) MB/s", "ours/libzfp e2e");
   print_rule({20, 12, 9, 14, 13, 13, 14, 23, 16});
   bool all_ok = true;
-  for (size_t i = 0; i < configs.size(); ++i) {
-    const Config& config = configs[i];
+  for (const Config& config : configs) {
     const SegmentRow row = bench_segment(options, config.name, make_match(options, config.frames), config.settings);
     all_ok = all_ok && row.ok;
     if (!row.ok) continue;
-    const double with_libzfp = row.reused_seconds - zfp_rows[i].ours + zfp_rows[i].libzfp;
+    const double with_libzfp = row.reused_seconds - row.zfp_ours + row.zfp_libzfp;
     std::printf("| %-18s | %10llu | %7llu | %12.4g | %11.1f | %11.1f | %12.1f | %21.1f | %15.2fx |\n",
                 row.name.c_str(), static_cast<unsigned long long>(row.json_bytes),
                 static_cast<unsigned long long>(row.values), row.values / row.fresh_seconds,
