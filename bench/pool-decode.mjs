@@ -1,6 +1,6 @@
 // Benchmark (not a test): a whole match decoded end to end (file read + decode + SegmentArrays)
 // in Node by one main-thread decoder and by createWorkerDecoder({ workers: n }) for n = 1, 2, 4:
-// wall time, values/s and speed-up over the main thread.
+// wall time, values/s, speed-up over the main thread, and the CPU time of the whole process.
 //
 // Usage: node bench/pool-decode.mjs [--minutes 90] [--workers 1,2,4] [--in-flight K] [--cli build/rigstream]
 //                                    [--dir DIR] [--simd | --scalar]
@@ -50,6 +50,7 @@ const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
 async function mainThread(files) {
   const decoder = await createDecoder({ simd });
   let values = 0, bytes = 0;
+  const cpu0 = process.cpuUsage();
   const t0 = performance.now();
   for (const file of files) {
     const input = readFileSync(file);
@@ -59,8 +60,15 @@ async function mainThread(files) {
     segment.free();
   }
   const seconds = (performance.now() - t0) / 1000;
+  const cpu = cpuSeconds(cpu0);
   decoder.destroy();
-  return { seconds, values, bytes };
+  return { seconds, cpu, values, bytes };
+}
+
+// CPU seconds (user + system) of the whole process, worker threads included, since `start`.
+function cpuSeconds(start) {
+  const used = process.cpuUsage(start);
+  return (used.user + used.system) / 1e6;
 }
 
 // Pool: files read on the main thread and handed over (transferred) as they are read, with at
@@ -69,6 +77,7 @@ async function pool(files, workers) {
   const decoder = await createWorkerDecoder({ workers, simd });
   const limit = workers * inFlightPerWorker;
   let values = 0, bytes = 0, next = 0;
+  const cpu0 = process.cpuUsage();
   const t0 = performance.now();
   await new Promise((done, fail) => {
     let inFlight = 0;
@@ -89,8 +98,9 @@ async function pool(files, workers) {
     submit();
   });
   const seconds = (performance.now() - t0) / 1000;
+  const cpu = cpuSeconds(cpu0);
   decoder.terminate();
-  return { seconds, values, bytes };
+  return { seconds, cpu, values, bytes };
 }
 
 try {
@@ -107,12 +117,15 @@ try {
   const last = await mainThread(files);
   rows.push({ label: 'main thread again', ...last });
   const base = first.seconds <= last.seconds ? first : last;
-  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run |');
-  console.log('|---|---:|---:|---:|---:|');
+  // Wall time depends on how much of the cores the process gets (the machine is shared); CPU
+  // time does not: CPU / main shows what the pool adds (copies, messages, idle spinning).
+  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run | CPU s | CPU / main CPU |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|');
   for (const r of rows) {
     if (r.values !== base.values) throw new Error(`${r.label} decoded ${r.values} values, the main thread ${base.values}`);
     console.log(`| ${r.label} | ${r.seconds.toFixed(2)} | ${(r.bytes / r.seconds / 1e6).toFixed(1)} | ` +
-      `${(r.values / r.seconds).toExponential(3)} | ${(base.seconds / r.seconds).toFixed(2)} |`);
+      `${(r.values / r.seconds).toExponential(3)} | ${(base.seconds / r.seconds).toFixed(2)} | ` +
+      `${r.cpu.toFixed(2)} | ${(r.cpu / base.cpu).toFixed(2)} |`);
   }
 } finally {
   if (!keptDir) rmSync(dir, { recursive: true, force: true });
