@@ -8,6 +8,7 @@
 
 #include "zfp/bit_reader.h"
 #include "zfp/permutations.h"
+#include "zfp/simd.h"
 
 namespace rigstream {
 namespace zfp {
@@ -33,98 +34,167 @@ struct Traits<double> {
   static constexpr UInt negabinary_mask = 0xaaaaaaaaaaaaaaaaull;
 };
 
-// Reads the zeros of a run-length code up to and including its terminating one, a buffered
-// word at a time: each zero moves to the next coefficient, and the run also ends without a one
+// Reads the zeros of a run-length code up to and including its terminating one, a window of
+// bits at a time: each zero moves to the next coefficient, and the run also ends without a one
 // when the last coefficient or the bit budget is reached (the one is then implied, as in zfp).
 // Returns the coefficient the run stops at; `bits` is the budget left.
 template <uint32_t Size>
 RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bits) {
+  constexpr uint32_t window = BitReader::kWindowBits;
   for (;;) {
     const uint32_t limit = (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
     if (limit == 0) return n;
-    if (in.available() == 0) in.refill();
-    const uint64_t buffer = in.peek_buffer();
-    const uint32_t available = in.available();
-    uint32_t zeros = buffer ? static_cast<uint32_t>(__builtin_ctzll(buffer)) : 64;
-    if (zeros > available) zeros = available;
-    if (zeros >= limit) {  // out of room before any one: the zeros read so far are all there is
-      in.consume(limit);
+    const uint64_t w = in.peek();
+    const uint32_t zeros = w ? static_cast<uint32_t>(__builtin_ctzll(w)) : 64;
+    if (zeros >= limit && limit <= window) {  // out of room before any one
+      in.advance(limit);
       bits -= limit;
       return n + limit;
     }
-    if (zeros < available) {  // a one ends the run
-      in.consume(zeros + 1);
+    if (zeros < window) {  // a one ends the run (zeros < limit)
+      in.advance(zeros + 1);
       bits -= zeros + 1;
       return n + zeros;
     }
-    in.consume(zeros);  // the whole buffer was zeros: continue with the next word
-    bits -= zeros;
-    n += zeros;
+    in.advance(window);  // a whole window of zeros: continue after it
+    bits -= window;
+    n += window;
   }
 }
 
-// Bit b of an index moved to bit 8b: spreads 8 coefficients' bits of one plane into byte lanes.
-struct ByteLaneTable {
-  uint64_t value[256];
-  constexpr ByteLaneTable() : value() {
-    for (uint32_t i = 0; i < 256; ++i)
-      for (uint32_t b = 0; b < 8; ++b)
-        if (i & (1u << b)) value[i] |= uint64_t{1} << (8 * b);
+// One bit plane of a block of up to 16 coefficients from a single window of the stream (see
+// decode_ints): the n known coefficients' bits verbatim, then the group tests and runs. A plane
+// takes at most n + 2 (Size - n) + 1 <= 2 Size + 1 = 33 bits, so the window always holds it and
+// the loop needs no refill. Returns the plane as a mask; `n` and `bits` are updated. Without a
+// `Budget` (maxbits no block can reach) the budget is never the limit and is not tracked.
+template <uint32_t Size, bool Budget>
+RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
+  static_assert(2 * Size + 1 <= BitReader::kWindowBits, "a plane must fit one window");
+  uint64_t w = in.peek();
+  const uint32_t m = !Budget || n < bits ? n : bits;
+  if (Budget) bits -= m;
+  uint64_t x = w & BitReader::low_mask(m);
+  w >>= m;
+  uint32_t used = m;
+  while (n < Size && (!Budget || bits)) {
+    if (Budget) --bits;
+    const bool significant = w & 1;
+    w >>= 1;
+    ++used;
+    if (!significant) break;
+    const uint32_t limit = !Budget || (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
+    const uint32_t zeros = w ? static_cast<uint32_t>(__builtin_ctzll(w)) : 64;
+    const uint32_t run = zeros < limit ? zeros : limit;  // zeros before the next significant one
+    const uint32_t consumed = zeros < limit ? zeros + 1 : limit;  // its one, unless implied
+    w >>= consumed;
+    used += consumed;
+    if (Budget) bits -= consumed;
+    n += run;
+    x |= uint64_t{1} << n;
+    ++n;
+  }
+  in.advance(used);
+  if (!Budget) bits -= used;
+  return x;
+}
+
+// One bit plane of a larger block, read bit by bit and run by run.
+template <uint32_t Size>
+RIGSTREAM_INLINE uint64_t decode_large_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
+  const uint32_t m = n < bits ? n : bits;
+  bits -= m;
+  uint64_t x = in.read_bits(m);
+  while (n < Size && bits) {
+    --bits;
+    if (!in.read_bit()) break;
+    n = skip_zero_run<Size>(in, n, bits);
+    x |= uint64_t{1} << n;
+    ++n;
+  }
+  return x;
+}
+
+// Where decode_ints adds the planes collected in byte lanes (the lowest of them is plane k):
+// 32-bit coefficients stay in vector registers, 64-bit ones (float64 fields) are added lane by lane.
+template <class Isa, class UInt, uint32_t Size>
+struct CoefficientSink {
+  static constexpr uint32_t kChunks = (Size + 15) / 16;
+  UInt value[kChunks * 16] = {};
+  RIGSTREAM_INLINE void add(const typename Isa::Planes* lanes, uint32_t k) {
+    for (uint32_t j = 0; j < kChunks; ++j) {
+      uint8_t bytes[16];
+      Isa::store_lanes(lanes[j], bytes);
+      for (uint32_t i = 0; i < 16; ++i) value[16 * j + i] |= static_cast<UInt>(static_cast<UInt>(bytes[i]) << k);
+    }
+  }
+  RIGSTREAM_INLINE void store(UInt* data) const { std::memcpy(data, value, Size * sizeof(UInt)); }
+};
+
+template <class Isa, uint32_t Size>
+struct CoefficientSink<Isa, uint32_t, Size> {
+  static constexpr uint32_t kChunks = (Size + 15) / 16;
+  typename Isa::I32x4 value[4 * kChunks];
+  CoefficientSink() {
+    for (auto& v : value) v = Isa::splat(0);
+  }
+  RIGSTREAM_INLINE void add(const typename Isa::Planes* lanes, uint32_t k) {
+    for (uint32_t j = 0; j < kChunks; ++j) {
+      typename Isa::I32x4 wide[4];
+      Isa::widen_lanes(lanes[j], k, wide);
+      for (uint32_t v = 0; v < 4; ++v) value[4 * j + v] = Isa::bit_or(value[4 * j + v], wide[v]);
+    }
+  }
+  RIGSTREAM_INLINE void store(uint32_t* data) const {
+    if constexpr (Size >= 16) {
+      for (uint32_t v = 0; v < Size / 4; ++v) Isa::store(reinterpret_cast<int32_t*>(data) + 4 * v, value[v]);
+    } else {
+      int32_t block[4];
+      Isa::store(block, value[0]);
+      std::memcpy(data, block, Size * sizeof(uint32_t));
+    }
   }
 };
-constexpr ByteLaneTable kByteLanes{};
-
-// Adds the planes collected in byte lanes (the lowest of them is plane k) to the coefficients
-// and clears the lanes.
-template <class UInt, uint32_t Size>
-RIGSTREAM_INLINE void flush_lanes(uint64_t* lanes, uint32_t k, UInt* data) {
-  for (uint32_t i = 0; i < Size; ++i) {
-    const uint64_t byte = (lanes[i / 8] >> (8 * (i % 8))) & 0xff;
-    data[i] |= static_cast<UInt>(static_cast<UInt>(byte) << k);
-  }
-  for (uint32_t j = 0; j < (Size + 7) / 8; ++j) lanes[j] = 0;
-}
 
 // Decodes up to `maxbits` bits of bit planes (most significant first, at most `maxprec` of them)
 // of `Size` unsigned coefficients. Returns the bits consumed. Plane k holds bit k of every
 // coefficient: first the bits of the n coefficients already known to be significant, verbatim,
 // then a unary run-length code for where the next significant coefficients are.
 //
-// Blocks of up to 64 coefficients collect each plane as a mask and transpose eight planes at a
-// time through byte lanes, instead of adding every set bit to its coefficient one by one.
-template <class UInt, uint32_t Size>
+// Blocks of up to 64 coefficients collect each plane as a mask and push it into byte lanes
+// (Isa::Planes, 16 coefficients each); every eighth plane the lanes are widened, shifted to their
+// plane and added to the coefficients, instead of adding every set bit to its coefficient.
+template <class Isa, class UInt, uint32_t Size, bool Budget>
 uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
-  constexpr uint32_t kLanes = (Size + 7) / 8;
+  constexpr uint32_t kChunks = (Size + 15) / 16;
   // A local copy keeps the reader in registers: stores through `data` could otherwise alias it.
   BitReader in = stream;
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
   uint32_t bits = maxbits;
-  std::memset(data, 0, Size * sizeof(UInt));
-  uint64_t lanes[kLanes] = {};
+  CoefficientSink<Isa, UInt, Size> sink;
+  typename Isa::Planes lanes[kChunks];
+  for (auto& l : lanes) l = Isa::no_planes();
   uint32_t pending = 0;  // planes collected in `lanes`
   uint32_t n = 0;
   uint32_t k = intprec;
   while (bits && k > kmin) {
     --k;
-    const uint32_t m = n < bits ? n : bits;
-    bits -= m;
-    uint64_t x = in.read_bits(m);
-    while (n < Size && bits) {
-      --bits;
-      if (!in.read_bit()) break;
-      n = skip_zero_run<Size>(in, n, bits);
-      x |= uint64_t{1} << n;
-      ++n;
+    uint64_t x;
+    if constexpr (Size <= 16) {
+      x = decode_small_plane<Size, Budget>(in, n, bits);
+    } else {
+      x = decode_large_plane<Size>(in, n, bits);
     }
-    for (uint32_t j = 0; j < kLanes; ++j) lanes[j] = (lanes[j] << 1) | kByteLanes.value[(x >> (8 * j)) & 0xff];
+    for (uint32_t j = 0; j < kChunks; ++j) lanes[j] = Isa::push_plane(lanes[j], static_cast<uint32_t>(x >> (16 * j)) & 0xffff);
     if (++pending == 8) {
-      flush_lanes<UInt, Size>(lanes, k, data);
+      sink.add(lanes, k);
+      for (auto& l : lanes) l = Isa::no_planes();
       pending = 0;
     }
   }
-  if (pending) flush_lanes<UInt, Size>(lanes, k, data);
+  if (pending) sink.add(lanes, k);
+  sink.store(data);
   stream = in;
   return maxbits - bits;
 }
@@ -161,10 +231,16 @@ uint32_t decode_many_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec,
   return maxbits - bits;
 }
 
-template <class UInt, uint32_t Size>
+template <class Isa, class UInt, uint32_t Size>
 uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* data) {
-  if constexpr (Size <= 64) {
-    return decode_ints<UInt, Size>(in, maxbits, maxprec, data);
+  if constexpr (Size <= 16) {
+    // Fixed-accuracy and fixed-precision streams have a budget no block can use up: every plane
+    // takes at most 2 Size + 1 bits. Such blocks decode without tracking it.
+    constexpr uint32_t most_bits = 8 * sizeof(UInt) * (2 * Size + 1);
+    if (maxbits >= most_bits) return decode_ints<Isa, UInt, Size, false>(in, maxbits, maxprec, data);
+    return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
+  } else if constexpr (Size <= 64) {
+    return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
   } else {
     return decode_many_ints<UInt, Size>(in, maxbits, maxprec, data);
   }
@@ -236,6 +312,59 @@ inline void inverse_transform(Int* p) {
     for (uint32_t i = 0; i < (1u << (2 * Dims)) / 16; ++i)
       for (uint32_t x = 0; x < 4; ++x) Lift(p + 16 * i + x, 4);
   for (uint32_t i = 0; i < (1u << (2 * Dims)) / 4; ++i) Lift(p + 4 * i, 1);
+}
+
+// The lifts on four vectors: lane i of x, y, z, w are one 4-value line of the block.
+struct InverseLift {
+  template <class Isa, class V = typename Isa::I32x4>
+  static RIGSTREAM_INLINE void apply(V& x, V& y, V& z, V& w) {
+    y = Isa::add(y, Isa::sar1(w));
+    w = Isa::sub(w, Isa::sar1(y));
+    y = Isa::add(y, w);
+    w = Isa::sub(Isa::add(w, w), y);
+    z = Isa::add(z, x);
+    x = Isa::sub(Isa::add(x, x), z);
+    y = Isa::add(y, z);
+    z = Isa::sub(Isa::add(z, z), y);
+    w = Isa::add(w, x);
+    x = Isa::sub(Isa::add(x, x), w);
+  }
+};
+struct ReversibleInverseLift {
+  template <class Isa, class V = typename Isa::I32x4>
+  static RIGSTREAM_INLINE void apply(V& x, V& y, V& z, V& w) {
+    w = Isa::add(w, z);
+    z = Isa::add(z, y);
+    w = Isa::add(w, z);
+    y = Isa::add(y, x);
+    z = Isa::add(z, y);
+    w = Isa::add(w, z);
+  }
+};
+
+// Lifts along x of one 4x4 slice held as its rows: transposed, lifted as columns, transposed back.
+template <class Isa, class Lift, class V = typename Isa::I32x4>
+RIGSTREAM_INLINE void lift_rows(V* row) {
+  Isa::transpose(row[0], row[1], row[2], row[3]);
+  Lift::template apply<Isa>(row[0], row[1], row[2], row[3]);
+  Isa::transpose(row[0], row[1], row[2], row[3]);
+}
+
+// inverse_transform for 2D and 3D blocks of 32-bit integers, four lines at a time: a block is
+// rows of 4 (x fastest), so lifts along y and z combine whole rows, and lifts along x run on
+// transposed 4x4 slices. Same order of axes as inverse_transform, so the same integers.
+template <class Isa, int Dims, class Lift>
+RIGSTREAM_INLINE void inverse_transform_rows(int32_t* p) {
+  static_assert(Dims == 2 || Dims == 3, "rows of 2D and 3D blocks");
+  constexpr uint32_t kRows = Dims == 2 ? 4 : 16;
+  typename Isa::I32x4 row[kRows];
+  for (uint32_t r = 0; r < kRows; ++r) row[r] = Isa::load(p + 4 * r);
+  if constexpr (Dims == 3)
+    for (uint32_t y = 0; y < 4; ++y) Lift::template apply<Isa>(row[y], row[4 + y], row[8 + y], row[12 + y]);
+  for (uint32_t z = 0; z < kRows / 4; ++z)
+    Lift::template apply<Isa>(row[4 * z], row[4 * z + 1], row[4 * z + 2], row[4 * z + 3]);
+  for (uint32_t z = 0; z < kRows / 4; ++z) lift_rows<Isa, Lift>(row + 4 * z);
+  for (uint32_t r = 0; r < kRows; ++r) Isa::store(p + 4 * r, row[r]);
 }
 
 }  // namespace zfp
