@@ -57,6 +57,10 @@ enum { RIGSTREAM_ERROR_CODES(RS_X_STATUS_) };
 enum { RIGSTREAM_FIELDS(RS_X_FIELD_) };
 #undef RS_X_FIELD_
 
+/* The mask of rs_decoder_set_fields naming every field (0xf). */
+#define RS_X_FIELD_BIT_(index, name, upper) | (1u << (index))
+#define RS_ALL_FIELDS (0u RIGSTREAM_FIELDS(RS_X_FIELD_BIT_))
+
 /* A rig's strings: RS_STRING_ID = 0, RS_STRING_TYPE = 1, RS_STRING_NAME = 2. */
 #define RS_X_STRING_(index, name, upper) RS_STRING_##upper = index,
 enum { RIGSTREAM_RIG_STRINGS(RS_X_STRING_) };
@@ -124,6 +128,29 @@ double rs_decoder_get_limit(const rs_decoder* decoder, int32_t limit);
  * Returns RS_OK, or RS_INVALID_ARGUMENT for a NULL decoder. */
 int32_t rs_decoder_set_strict_version(rs_decoder* decoder, int32_t strict);
 
+/* The fields the next decodes decode: bit (1 << RS_FIELD_*) per field; RS_ALL_FIELDS (the
+ * default) for all. Fields left out skip base64 and zfp: their count is 0 and
+ * rs_rig_decoded_fields() has their bit clear; every JSON check still applies to them, so a
+ * document is rejected alike whatever is selected. 0 decodes no field (metadata only).
+ * Returns RS_OK, or RS_INVALID_ARGUMENT (NULL decoder, a bit beyond the fields) leaving the
+ * option unchanged. */
+int32_t rs_decoder_set_fields(rs_decoder* decoder, uint32_t mask);
+
+/* Keeps only the rigs whose RS_STRING_ID (which = RS_STRING_ID) or RS_STRING_TYPE string is one
+ * of `names`: `length` bytes holding each name followed by a NUL byte ("p1\0p2\0"), so a name
+ * containing NUL cannot be selected. A rig is kept when either list names it; when both lists
+ * are empty (the default), every rig. NULL `names` with length 0 empties the list. Rigs left
+ * out are validated as far as the JSON goes but not decoded and not in the segment.
+ * Returns RS_OK, or RS_INVALID_ARGUMENT (NULL decoder, another `which`, NULL names with a
+ * non-zero length, a last name without its NUL) leaving the option unchanged; RS_OUT_OF_MEMORY. */
+int32_t rs_decoder_set_rigs(rs_decoder* decoder, int32_t which, const char* names, size_t length);
+
+/* partial != 0: a rig whose own data is bad (docs/format.md, "Partial decodes") is left out of
+ * the segment and reported by rs_segment_error_*, instead of failing the decode; 0 (the
+ * default): the first error fails the decode. Returns RS_OK, or RS_INVALID_ARGUMENT for a NULL
+ * decoder. */
+int32_t rs_decoder_set_partial(rs_decoder* decoder, int32_t partial);
+
 /* Decodes one rig JSON segment of `size` bytes (need not be NUL-terminated or padded).
  * On success stores a new segment in *out (free it with rs_segment_free) and returns RS_OK.
  * On failure stores NULL in *out (when `out` is not NULL), returns the status code, and records
@@ -164,6 +191,15 @@ size_t rs_segment_rig_count(const rs_segment* segment);
 const float* rs_segment_arena(const rs_segment* segment);
 size_t rs_segment_arena_count(const rs_segment* segment);
 
+/* Rig errors of a partial decode (rs_decoder_set_partial): how many rigs were left out (0 after
+ * a strict decode, and for NULL), and for each, in rig order, its status code, JSON path
+ * ("rigs[1].boneRot") and sentence as pointer + *length. Code RS_INVALID_ARGUMENT and ""
+ * for a bad handle or index. */
+size_t rs_segment_error_count(const rs_segment* segment);
+int32_t rs_segment_error_code(const rs_segment* segment, size_t error);
+const char* rs_segment_error_path(const rs_segment* segment, size_t error, size_t* length);
+const char* rs_segment_error_message(const rs_segment* segment, size_t error, size_t* length);
+
 /* One of a rig's RS_STRING_* strings (pointer + *length); "" for a bad handle, index or kind. */
 const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, size_t* length);
 
@@ -179,6 +215,11 @@ uint32_t rs_rig_num(const rs_segment* segment, size_t rig, int32_t which);
 size_t rs_rig_field_offset(const rs_segment* segment, size_t rig, int32_t field);
 size_t rs_rig_field_count(const rs_segment* segment, size_t rig, int32_t field);
 
+/* Bit (1 << RS_FIELD_*) set for each field of the rig that was decoded (rs_decoder_set_fields),
+ * even when it holds no values; a clear bit means not decoded, and its count reads 0. 0 when out
+ * of range. */
+uint32_t rs_rig_decoded_fields(const rs_segment* segment, size_t rig);
+
 /* Pointer to the first float of a field (rs_segment_arena + offset), with *count (may be NULL)
  * set to its length; for an absent field a valid pointer with count 0; NULL and 0 when out of
  * range. */
@@ -193,8 +234,8 @@ const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, 
  * to `positions` and, when `world_rotations` is not NULL, their world rotations (80 floats,
  * x,y,z,w, normalised). The first 4 boneOff entries are used when numOff >= 4 and the first 20
  * lengths when numLen >= 20; otherwise the model's defaults. Returns RS_OK, or
- * RS_INVALID_ARGUMENT (NULL segment or positions, bad rig index, NaN frame, numRot != 20),
- * writing nothing. */
+ * RS_INVALID_ARGUMENT (NULL segment or positions, bad rig index, NaN frame, numRot != 20, a
+ * field with values that was not decoded: rs_decoder_set_fields), writing nothing. */
 int32_t rs_rig_pose(const rs_segment* segment, size_t rig, double frame, float* positions,
                     float* world_rotations);
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "rigstream/buffer.h"
@@ -71,6 +72,10 @@ struct Rig {
   uint32_t numRot = 0, numOff = 0, numLen = 0;
   FieldRange fields[kFieldCount];
   FieldInfo info[kFieldCount];
+  // Bit (1 << Field) set for each field decoded (DecodeOptions::fields): a clear bit means the
+  // field was not asked for, so its range is empty whatever the JSON holds; a set bit with
+  // count 0 means the rig has no such values (numRot 0, ...).
+  uint32_t decoded_fields = 0;
 
   // Unsigned arithmetic: exact for every range decode_segment accepts, even one spanning most of
   // the int64 range (a signed difference would overflow).
@@ -78,11 +83,25 @@ struct Rig {
     return static_cast<uint64_t>(endFrame) - static_cast<uint64_t>(startFrame) + 1;
   }
   const FieldRange& field(Field f) const { return fields[static_cast<int>(f)]; }
+  bool decoded(Field f) const { return (decoded_fields >> static_cast<int>(f)) & 1u; }
 };
 
 // expected_value_count() for a decoded rig's frame range and joint counts.
 inline bool expected_value_count(Field field, const Rig& rig, uint64_t& count) noexcept {
   return expected_value_count(field, rig.frame_count(), rig.numRot, rig.numOff, rig.numLen, count);
+}
+
+// The fields `rig` has values for (a non-zero expected_value_count) that were not decoded: what
+// sampling or posing it needs and lacks (bits field_bit(Field)). 0 for a rig decoded whole.
+inline uint32_t missing_fields(const Rig& rig) noexcept {
+  uint32_t missing = 0;
+  for (int f = 0; f < kFieldCount; ++f) {
+    uint64_t count = 0;
+    const Field field = static_cast<Field>(f);
+    if (!rig.decoded(field) && (!expected_value_count(field, rig, count) || count != 0))
+      missing |= 1u << f;
+  }
+  return missing;
 }
 
 struct Segment {
@@ -91,13 +110,38 @@ struct Segment {
   double fps = 0;
   std::vector<Rig> rigs;
   FloatBuffer arena;  // every rig's loc, boneRot, boneOff, boneLen
+  // Partial decodes only (DecodeOptions::partial): one error per rig left out, in rig order,
+  // its path naming the rig ("rigs[1].boneRot"). Always empty after a strict decode.
+  std::vector<Error> errors;
 
   const float* data(const FieldRange& r) const { return arena.data() + r.offset; }
+};
+
+// The mask of DecodeOptions::fields naming every field.
+constexpr uint32_t kAllFields = (1u << kFieldCount) - 1;
+constexpr uint32_t field_bit(Field field) { return 1u << static_cast<int>(field); }
+
+// Which rigs a decode keeps (docs/format.md, "Selecting fields and rigs"): every rig when both
+// lists are empty, otherwise the rigs whose id is in `ids` or whose type is in `types`. Rigs left
+// out are checked like the others as far as the JSON goes, but their payloads are not decoded
+// and they are not in Segment::rigs.
+struct RigSelection {
+  std::vector<std::string> ids, types;
+
+  bool all() const { return ids.empty() && types.empty(); }
+  bool selects(std::string_view id, std::string_view type) const;
 };
 
 struct DecodeOptions {
   Limits limits;
   bool strict_version = true;  // false: accept any version string (docs/format.md, decision 5)
+  // The fields to decode (bits field_bit(Field)); the others skip base64 and zfp and read as
+  // empty with Rig::decoded() false. Every JSON check still applies to them.
+  uint32_t fields = kAllFields;
+  RigSelection rigs;
+  // true: a rig whose own data is bad (docs/format.md, "Partial decodes") is left out and its
+  // error added to Segment::errors instead of failing the whole segment.
+  bool partial = false;
 };
 
 // Parses and decodes a whole segment. `json` need not be NUL-terminated or padded.

@@ -14,6 +14,7 @@
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 #if defined(__EMSCRIPTEN__) || defined(__GLIBC__)
 #include <malloc.h>
@@ -66,6 +67,7 @@ RIGSTREAM_ERROR_CODES(RS_X_SAME_CODE)
   static_assert(RS_FIELD_##upper == static_cast<int>(rigstream::Field::name), #upper);
 RIGSTREAM_FIELDS(RS_X_SAME_FIELD)
 #undef RS_X_SAME_FIELD
+static_assert(RS_ALL_FIELDS == rigstream::kAllFields, "RS_ALL_FIELDS");
 #define RS_X_SAME_LIMIT(index, member, js_name, upper, type, default_value)                    \
   static_assert(RS_LIMIT_##upper == (index) &&                                              \
                     std::is_same<decltype(rigstream::Limits::member), type>::value, #upper);
@@ -122,6 +124,35 @@ int32_t assign_limit(T& cap, double value, double ceiling) {
   if (!whole_in_range(value, ceiling < type_max ? ceiling : type_max)) return RS_INVALID_ARGUMENT;
   cap = static_cast<T>(value);
   return RS_OK;
+}
+
+// Names as rs_decoder_set_rigs takes them: each followed by a NUL byte.
+bool split_names(const char* names, size_t length, std::vector<std::string>& out) {
+  if (length != 0 && names[length - 1] != '\0') return false;
+  size_t start = 0;
+  for (size_t i = 0; i < length; ++i) {
+    if (names[i] != '\0') continue;
+    out.emplace_back(names + start, i - start);
+    start = i + 1;
+  }
+  return true;
+}
+
+int32_t set_rigs(rs_decoder* decoder, int32_t which, const char* names, size_t length) {
+  rigstream::RigSelection& selection = decoder->decoder.options().rigs;
+  std::vector<std::string>* list = which == RS_STRING_ID     ? &selection.ids
+                                   : which == RS_STRING_TYPE ? &selection.types
+                                                             : nullptr;
+  std::vector<std::string> parsed;
+  if (!list || (!names && length != 0) || !split_names(names, length, parsed))
+    return RS_INVALID_ARGUMENT;
+  *list = std::move(parsed);
+  return RS_OK;
+}
+
+const rigstream::Error* segment_error_at(const rs_segment* segment, size_t error) {
+  if (!segment || error >= segment->segment.errors.size()) return nullptr;
+  return &segment->segment.errors[error];
 }
 
 // Runs decode_segment and stores the outcome; a native bad_alloc becomes out_of_memory.
@@ -292,6 +323,31 @@ int32_t rs_decoder_set_strict_version(rs_decoder* decoder, int32_t strict) {
   return RS_OK;
 }
 
+int32_t rs_decoder_set_fields(rs_decoder* decoder, uint32_t mask) {
+  if (!decoder || (mask & ~rigstream::kAllFields) != 0) return RS_INVALID_ARGUMENT;
+  decoder->decoder.options().fields = mask;
+  return RS_OK;
+}
+
+int32_t rs_decoder_set_rigs(rs_decoder* decoder, int32_t which, const char* names, size_t length) {
+  if (!decoder) return RS_INVALID_ARGUMENT;
+#if defined(__cpp_exceptions)
+  try {
+    return set_rigs(decoder, which, names, length);
+  } catch (const std::bad_alloc&) {
+    return RS_OUT_OF_MEMORY;
+  }
+#else
+  return set_rigs(decoder, which, names, length);
+#endif
+}
+
+int32_t rs_decoder_set_partial(rs_decoder* decoder, int32_t partial) {
+  if (!decoder) return RS_INVALID_ARGUMENT;
+  decoder->decoder.options().partial = partial != 0;
+  return RS_OK;
+}
+
 int32_t rs_decode(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out) {
   if (out) *out = nullptr;
   if (!decoder) return RS_INVALID_ARGUMENT;
@@ -359,6 +415,25 @@ size_t rs_segment_arena_count(const rs_segment* segment) {
   return segment ? segment->segment.arena.size() : 0;
 }
 
+size_t rs_segment_error_count(const rs_segment* segment) {
+  return segment ? segment->segment.errors.size() : 0;
+}
+
+int32_t rs_segment_error_code(const rs_segment* segment, size_t error) {
+  const rigstream::Error* e = segment_error_at(segment, error);
+  return e ? code_of(e->code) : RS_INVALID_ARGUMENT;
+}
+
+const char* rs_segment_error_path(const rs_segment* segment, size_t error, size_t* length) {
+  const rigstream::Error* e = segment_error_at(segment, error);
+  return e ? string_out(e->path, length) : empty_string(length);
+}
+
+const char* rs_segment_error_message(const rs_segment* segment, size_t error, size_t* length) {
+  const rigstream::Error* e = segment_error_at(segment, error);
+  return e ? string_out(e->message, length) : empty_string(length);
+}
+
 const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, size_t* length) {
   const rigstream::Rig* r = rig_at(segment, rig);
   if (!r) return empty_string(length);
@@ -403,6 +478,11 @@ size_t rs_rig_field_count(const rs_segment* segment, size_t rig, int32_t field) 
   return range ? static_cast<size_t>(range->count) : 0;
 }
 
+uint32_t rs_rig_decoded_fields(const rs_segment* segment, size_t rig) {
+  const rigstream::Rig* r = rig_at(segment, rig);
+  return r ? r->decoded_fields : 0;
+}
+
 const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, size_t* count) {
   const rigstream::FieldRange* range = field_at(segment, rig, field);
   if (count) *count = range ? static_cast<size_t>(range->count) : 0;
@@ -413,7 +493,8 @@ const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, 
 int32_t rs_rig_pose(const rs_segment* segment, size_t rig, double frame, float* positions,
                     float* world_rotations) {
   const rigstream::Rig* r = rig_at(segment, rig);
-  if (!r || !positions || std::isnan(frame) || r->numRot != rigstream::pose::kJointCount) {
+  if (!r || !positions || std::isnan(frame) || r->numRot != rigstream::pose::kJointCount ||
+      rigstream::missing_fields(*r) != 0) {
     return RS_INVALID_ARGUMENT;
   }
   // Local frame index; +-inf clamp to the ends like any out-of-range frame.

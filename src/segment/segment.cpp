@@ -3,7 +3,9 @@
 // in docs/format.md.
 #include "rigstream/segment.h"
 
+#include <algorithm>
 #include <cstdarg>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -87,11 +89,23 @@ struct PlannedField {
   ByteBuffer bytes;
   zfp::Header header;
   std::string path;
+  size_t rig = 0;         // its rig's index in Segment::rigs
+  size_t json_index = 0;  // its rig's index in the JSON "rigs" array
 };
 
 struct Plan {
   std::vector<PlannedField> fields;
-  uint64_t total_values = 0;
+  uint64_t total_values = 0;    // floats of the fields to decode: the arena's size
+  uint64_t checked_values = 0;  // floats of every field of every rig, decoded or not (Limits)
+  size_t rig = 0, json_index = 0;  // the rig being planned: index in Segment::rigs and in JSON
+};
+
+// What a decode asks of one rig: keep it at all, and which fields of it to decode.
+struct RigRequest {
+  bool keep = true;
+  uint32_t fields = kAllFields;
+
+  bool decodes(Field field) const { return keep && (fields & field_bit(field)); }
 };
 
 std::string rig_path(size_t index) { return format("rigs[%zu]", index); }
@@ -198,23 +212,39 @@ Error read_field_header(const PlannedField& field, const detail::ZfpSpec& spec,
   return {};
 }
 
+// The checks of one field that need only the JSON (limits, presence): they apply whether or
+// not the field is decoded, so a selection never changes which documents are rejected.
+Error check_field_json(Field field, const detail::RawField& text, const std::string& path,
+                       const Expected& expected, const Limits& limits, Plan& plan, bool& empty) {
+  if (Error e = check_limits(expected, path, limits, plan.checked_values); failed(e)) return e;
+  // The base64 text ends before any NUL terminators (base64.h): "\u0000" alone is "".
+  const size_t payload_size =
+      text.present ? base64::size_without_trailing_nuls(text.text.data(), text.text.size()) : 0;
+  empty = payload_size == 0 && expected.count == 0;  // absent (an empty string counts as absent)
+  if (!empty && !text.present) return make_error(ErrorCode::missing_key, path, required_because(field));
+  plan.checked_values += expected.count;
+  return {};
+}
+
 Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, const std::string& base,
-                 const Limits& limits, Rig& rig, Plan& plan) {
+                 const Limits& limits, const RigRequest& request, Rig& rig, Plan& plan) {
   const int f = static_cast<int>(field);
   const detail::RawField& text = raw.fields[f];
   const std::string path =
       base + "." + (text.present ? std::string(text.key) : std::string(field_name(field)));
   const Expected expected = expected_values(field, rig);
-  if (Error e = check_limits(expected, path, limits, plan.total_values); failed(e)) return e;
-  // The base64 text ends before any NUL terminators (base64.h): "\u0000" alone is "".
-  const size_t payload_size =
-      text.present ? base64::size_without_trailing_nuls(text.text.data(), text.text.size()) : 0;
-  const bool empty = payload_size == 0;
-  if (empty && expected.count == 0) return {};  // absent (an empty string counts as absent)
-  if (!text.present) return make_error(ErrorCode::missing_key, path, required_because(field));
+  bool empty = false;
+  if (Error e = check_field_json(field, text, path, expected, limits, plan, empty); failed(e))
+    return e;
+  if (!request.decodes(field)) return {};  // skipped: no base64, no zfp (range stays empty)
+  rig.decoded_fields |= field_bit(field);
+  if (empty) return {};
+  const size_t payload_size = base64::size_without_trailing_nuls(text.text.data(), text.text.size());
 
   PlannedField planned;
   planned.path = path;
+  planned.rig = plan.rig;
+  planned.json_index = plan.json_index;
   if (Error e = base64::decode(text.text.data(), payload_size, planned.bytes); failed(e))
     return with_path(e, path);
   const detail::ZfpSpec& spec = raw.zfp.present ? raw.zfp : seg_raw.zfp;
@@ -237,9 +267,9 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
   return {};
 }
 
-Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, size_t index, const Limits& limits,
+Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, const DecodeOptions& options,
                Segment& seg, std::unordered_set<std::string_view>& ids, Plan& plan) {
-  const std::string path = rig_path(index);
+  const std::string path = rig_path(plan.json_index);
   if (!raw.has_id) return make_error(ErrorCode::missing_key, path + ".id", "is required");
   if (!ids.insert(raw.id).second)
     return make_error(ErrorCode::bad_value, path + ".id",
@@ -252,25 +282,88 @@ Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, size_t index, const
   RIGSTREAM_RIG_NUMS(RIGSTREAM_X_NUM)
 #undef RIGSTREAM_X_NUM
   if (Error e = check_rig_range(raw, path, seg, rig); failed(e)) return e;
+  const RigRequest request{options.rigs.selects(raw.id, raw.type), options.fields};
   for (int f = 0; f < kFieldCount; ++f)
-    if (Error e = plan_field(static_cast<Field>(f), raw, seg_raw, path, limits, rig, plan);
+    if (Error e = plan_field(static_cast<Field>(f), raw, seg_raw, path, options.limits, request,
+                             rig, plan);
         failed(e))
       return e;
-  seg.rigs.push_back(std::move(rig));
+  if (request.keep) seg.rigs.push_back(std::move(rig));
   return {};
 }
 
-Error decode_planned(const Plan& plan, Segment& seg) {
+// Errors a partial decode confines to one rig: that rig's own data is bad. Limits and memory
+// guard the whole decode, so they still end it.
+bool confined_to_rig(const Error& e) {
+  return e.code != ErrorCode::limit_exceeded && e.code != ErrorCode::out_of_memory;
+}
+
+// A rig error of a partial decode, with its rig's JSON index to sort by.
+struct RigError {
+  size_t json_index;
+  Error error;
+};
+
+// Moves the rigs kept out of `failed` (indices into seg.rigs, one flag each) down over the
+// failed ones, compacting the arena so that the ranges still tile it in rig order.
+void drop_rigs(const std::vector<bool>& failed_rig, Segment& seg) {
+  std::vector<Rig> kept;
+  kept.reserve(seg.rigs.size());
+  uint64_t next = 0;
+  for (size_t i = 0; i < seg.rigs.size(); ++i) {
+    if (failed_rig[i]) continue;
+    Rig& rig = seg.rigs[i];
+    for (FieldRange& range : rig.fields) {
+      if (range.count == 0) continue;
+      if (range.offset != next)
+        std::memmove(seg.arena.data() + next, seg.arena.data() + range.offset,
+                     static_cast<size_t>(range.count) * sizeof(float));
+      range.offset = next;
+      next += range.count;
+    }
+    kept.push_back(std::move(rig));
+  }
+  seg.rigs = std::move(kept);
+  seg.arena.resize(static_cast<size_t>(next));
+}
+
+// Decodes every planned stream into the arena. Strict: the first error ends it. Partial: a
+// failing stream drops its rig (recorded in `errors`) and the others go on.
+Error decode_planned(const Plan& plan, const DecodeOptions& options, Segment& seg,
+                     std::vector<RigError>& errors) {
   seg.arena.resize(static_cast<size_t>(plan.total_values));  // <= kMaxArenaValues
+  std::vector<bool> failed_rig(seg.rigs.size(), false);
+  bool any_failed = false;
   uint64_t offset = 0;
   for (const PlannedField& field : plan.fields) {
     const uint64_t count = field.header.value_count();
-    if (Error e = zfp::decode_to_float(field.bytes.data(), field.bytes.size(), field.header,
-                                       seg.arena.data() + offset, count);
-        failed(e))
-      return with_path(e, field.path);
+    float* out = seg.arena.data() + offset;
     offset += count;
+    if (failed_rig[field.rig]) continue;
+    Error e = zfp::decode_to_float(field.bytes.data(), field.bytes.size(), field.header, out, count);
+    if (!failed(e)) continue;
+    e = with_path(e, field.path);
+    if (!options.partial || !confined_to_rig(e)) return e;
+    failed_rig[field.rig] = any_failed = true;
+    errors.push_back(RigError{field.json_index, std::move(e)});
   }
+  if (any_failed) drop_rigs(failed_rig, seg);
+  return {};
+}
+
+// Plans one rig; in a partial decode a rig error undoes what the rig added to the plan and is
+// recorded instead of returned.
+Error plan_rig_or_record(const RawRig& raw, const RawSegment& seg_raw, const DecodeOptions& options,
+                         Segment& seg, std::unordered_set<std::string_view>& ids, Plan& plan,
+                         std::vector<RigError>& errors) {
+  const size_t fields_before = plan.fields.size();
+  const uint64_t values_before = plan.total_values;
+  plan.rig = seg.rigs.size();
+  Error e = plan_rig(raw, seg_raw, options, seg, ids, plan);
+  if (!failed(e) || !options.partial || !confined_to_rig(e)) return e;
+  plan.fields.erase(plan.fields.begin() + static_cast<std::ptrdiff_t>(fields_before), plan.fields.end());
+  plan.total_values = values_before;
+  errors.push_back(RigError{plan.json_index, std::move(e)});
   return {};
 }
 
@@ -285,10 +378,18 @@ Error build_segment(const RawSegment& raw, const DecodeOptions& options, Segment
   seg.rigs.reserve(raw.rigs.size());  // already bounded by Limits::max_rigs
   std::unordered_set<std::string_view> ids;
   Plan plan;
-  for (size_t i = 0; i < raw.rigs.size(); ++i)
-    if (Error e = plan_rig(raw.rigs[i], raw, i, options.limits, seg, ids, plan); failed(e))
+  std::vector<RigError> errors;
+  for (size_t i = 0; i < raw.rigs.size(); ++i) {
+    plan.json_index = i;
+    if (Error e = plan_rig_or_record(raw.rigs[i], raw, options, seg, ids, plan, errors); failed(e))
       return e;
-  return decode_planned(plan, seg);
+  }
+  if (Error e = decode_planned(plan, options, seg, errors); failed(e)) return e;
+  std::stable_sort(errors.begin(), errors.end(),
+                   [](const RigError& a, const RigError& b) { return a.json_index < b.json_index; });
+  seg.errors.reserve(errors.size());
+  for (RigError& e : errors) seg.errors.push_back(std::move(e.error));
+  return {};
 }
 
 // Appends where the parser stood ("at byte 120") to a json_syntax error.
@@ -324,6 +425,15 @@ Error iterate_error(simdjson::error_code code) {
 }
 
 }  // namespace
+
+bool RigSelection::selects(std::string_view id, std::string_view type) const {
+  if (all()) return true;
+  for (const std::string& wanted : ids)
+    if (id == wanted) return true;
+  for (const std::string& wanted : types)
+    if (type == wanted) return true;
+  return false;
+}
 
 const char* field_name(Field field) noexcept {
   switch (field) {
