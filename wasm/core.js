@@ -20,6 +20,15 @@ const NUM_ROT = RIG_NUMS.numRot, NUM_OFF = RIG_NUMS.numOff, NUM_LEN = RIG_NUMS.n
 const INTERNAL = Symbol('rigstream.internal');
 const POSITION_FLOATS = HUMANOID_JOINT_COUNT * 3;
 const POSE_FLOATS = POSITION_FLOATS + HUMANOID_JOINT_COUNT * 4;  // rs_rig_pose: positions + world rotations
+const ALL_FIELDS = (1 << FIELD_NAMES.length) - 1;  // rs_decoder_set_fields: every field
+// The values a rig holds per field, from its counts (docs/format.md, "Frames and counts"):
+// sampling and posing need every field with values to have been decoded.
+const FIELD_VALUES = {
+  loc: (rig) => rig.frameCount * 3,
+  boneRot: (rig) => rig.frameCount * rig.numRot * 4,
+  boneOff: (rig) => rig.frameCount * rig.numOff * 3,
+  boneLen: (rig) => rig.numLen,
+};
 // Segment -> { core, pointer, state }: what MotionMetrics.add() needs of a segment, kept out of
 // the segment's public surface.
 const SEGMENT_HANDLES = new WeakMap();
@@ -58,6 +67,41 @@ function asBytes(input) {
   throw invalidArgument(`decode() takes a Uint8Array, an ArrayBuffer or a string, not ${input === null ? 'null' : typeof input}`);
 }
 
+function namesOf(list, what) {
+  if (list === undefined) return [];
+  if (!Array.isArray(list) || !list.every((name) => typeof name === 'string' && !name.includes('\0'))) {
+    throw invalidArgument(`decode option ${what} must be an array of strings without NUL characters`);
+  }
+  return list;
+}
+
+// The decode options of one call ({ fields, rigs, partial }) in the form the C decoder takes.
+function decodeSettings(options) {
+  if (options === undefined) options = {};
+  if (options === null || typeof options !== 'object') throw invalidArgument('decode() options must be an object');
+  const { fields, rigs, partial = false } = options;
+  let mask = ALL_FIELDS;
+  if (fields !== undefined) {
+    if (!Array.isArray(fields)) throw invalidArgument(`decode option fields must be an array of ${FIELD_NAMES.join(', ')}`);
+    mask = 0;
+    for (const name of fields) {
+      const index = FIELD_NAMES.indexOf(name);
+      if (index < 0) throw invalidArgument(`decode option fields: unknown field ${JSON.stringify(name)} (fields are ${FIELD_NAMES.join(', ')})`);
+      mask |= 1 << index;
+    }
+  }
+  let ids = [], types = [];
+  if (Array.isArray(rigs)) {
+    ids = namesOf(rigs, 'rigs');
+  } else if (rigs !== undefined) {
+    if (rigs === null || typeof rigs !== 'object') throw invalidArgument('decode option rigs must be an array of ids or { ids, types }');
+    ids = namesOf(rigs.ids, 'rigs.ids');
+    types = namesOf(rigs.types, 'rigs.types');
+  }
+  if (typeof partial !== 'boolean') throw invalidArgument('decode option partial must be a boolean');
+  return { mask, ids: ids.join('\0'), idCount: ids.length, types: types.join('\0'), typeCount: types.length, partial };
+}
+
 // The WASM instance, its C decoder handle and bookkeeping shared by a decoder's segments.
 class Core {
   constructor(runtime, options) {
@@ -70,6 +114,32 @@ class Core {
     this.scratch = this.x.rs_alloc(8);  // out-pointer and length slots
     if (!this.handle || !this.scratch) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot create a decoder');
     this.configure(options);
+    // What the C decoder holds now (its defaults), so that a decode with the same options sets nothing.
+    this.settings = { mask: ALL_FIELDS, ids: '', idCount: 0, types: '', typeCount: 0, partial: false };
+  }
+
+  // Hands the decode options that differ from the C decoder's current ones to it.
+  applySettings(settings) {
+    const current = this.settings;
+    if (settings.mask !== current.mask && this.x.rs_decoder_set_fields(this.handle, settings.mask) !== 0) {
+      throw invalidArgument('decode option fields was refused');
+    }
+    if (settings.partial !== current.partial) this.x.rs_decoder_set_partial(this.handle, settings.partial ? 1 : 0);
+    if (settings.ids !== current.ids || settings.idCount !== current.idCount) this.setRigNames(STRING_ID, settings.ids, settings.idCount);
+    if (settings.types !== current.types || settings.typeCount !== current.typeCount) this.setRigNames(STRING_TYPE, settings.types, settings.typeCount);
+    this.settings = settings;
+  }
+
+  // rs_decoder_set_rigs with `count` names joined by NUL (each NUL-terminated in WASM memory).
+  setRigNames(which, joined, count) {
+    let pointer = 0, size = 0;
+    if (count > 0) [pointer, size] = this.copyInString(joined + '\0');
+    try {
+      const code = this.x.rs_decoder_set_rigs(this.handle, which, pointer, size);
+      if (code !== 0) throw new RigDecodeError(this.codeName(code), '', 'decode option rigs was refused');
+    } finally {
+      if (pointer) this.x.rs_free(pointer);
+    }
   }
 
   configure(options) {
@@ -127,8 +197,12 @@ class Core {
     return [pointer, written];
   }
 
+  codeName(code) {
+    return utf8Decoder.decode(this.cString(this.x.rs_error_code_name(code)));
+  }
+
   lastError(code) {
-    const name = utf8Decoder.decode(this.cString(this.x.rs_error_code_name(code)));
+    const name = this.codeName(code);
     const path = this.string(this.x.rs_last_error_path(this.handle, this.scratch + 4));
     const message = this.string(this.x.rs_last_error_message(this.handle, this.scratch + 4));
     return new RigDecodeError(name, path, message);
@@ -159,8 +233,10 @@ class Core {
     }
   }
 
-  decode(input) {
+  decode(input, options) {
     this.checkUsable();
+    const settings = decodeSettings(options);
+    this.applySettings(settings);
     const [pointer, size] = this.copyIn(input);
     let code;
     try {
@@ -273,6 +349,9 @@ class Rig {
     this.numRot = x.rs_rig_num(segmentPointer, index, NUM_ROT) >>> 0;
     this.numOff = x.rs_rig_num(segmentPointer, index, NUM_OFF) >>> 0;
     this.numLen = x.rs_rig_num(segmentPointer, index, NUM_LEN) >>> 0;
+    const decoded = x.rs_rig_decoded_fields(segmentPointer, index) >>> 0;
+    /** The fields decoded (decode option `fields`), in arena order; the others read as empty arrays. */
+    this.fields = Object.freeze(FIELD_NAMES.filter((_, field) => decoded & (1 << field)));
     this.#ranges = FIELD_NAMES.map((_, field) => [
       state.arena + 4 * (x.rs_rig_field_offset(segmentPointer, index, field) >>> 0),
       x.rs_rig_field_count(segmentPointer, index, field) >>> 0,
@@ -300,12 +379,29 @@ class Rig {
   /** Bone lengths, one per length. */
   get boneLen() { return this.#view(3); }
 
+  /**
+   * True when `field` was decoded (decode option `fields`), even if the rig has no such values
+   * (a ball's boneRot with numRot 0); false when it was left out, its array then empty.
+   */
+  has(field) {
+    if (!FIELD_NAMES.includes(field)) throw invalidArgument(`unknown field ${JSON.stringify(field)} (fields are ${FIELD_NAMES.join(', ')})`);
+    return this.fields.includes(field);
+  }
+
+  // Throws when the rig has values in a field that was not decoded: `what` needs them all.
+  #requireFields(what) {
+    const missing = FIELD_NAMES.filter((field) => !this.fields.includes(field) && FIELD_VALUES[field](this) > 0);
+    if (missing.length) {
+      throw invalidArgument(`rig ${JSON.stringify(this.id)} was decoded without ${missing.join(', ')} (decode option fields): ${what} needs them`);
+    }
+  }
+
   /** A copy that outlives the segment: the same properties, arrays in their own buffers. */
   copy() {
     return {
       id: this.id, type: this.type, name: this.name, startFrame: this.startFrame,
       endFrame: this.endFrame, frameCount: this.frameCount, numRot: this.numRot,
-      numOff: this.numOff, numLen: this.numLen,
+      numOff: this.numOff, numLen: this.numLen, fields: [...this.fields],
       loc: this.loc.slice(), boneRot: this.boneRot.slice(), boneOff: this.boneOff.slice(),
       boneLen: this.boneLen.slice(),
     };
@@ -313,6 +409,7 @@ class Rig {
 
   /** The pose at an absolute, possibly fractional frame (see sampleRig). */
   sample(frame, out) {
+    this.#requireFields('sample()');
     return sampleRig(this, frame, out);
   }
 
@@ -325,6 +422,7 @@ class Rig {
   pose(frame, out) {
     if (!this.#state.alive) throw new SegmentFreedError(`rig ${JSON.stringify(this.id)} belongs to a freed segment`);
     if (typeof frame !== 'number') throw invalidArgument(`pose frame must be a number, got ${typeof frame}`);
+    this.#requireFields('pose()');
     const result = out || { frame: 0, positions: new Float32Array(POSITION_FLOATS), rotations: new Float32Array(POSE_FLOATS - POSITION_FLOATS) };
     if (!this.#core.pose(this.#segmentPointer, this.index, frame, result)) {
       throw invalidArgument(`rig ${JSON.stringify(this.id)} cannot be posed at frame ${frame} (needs numRot 20, has ${this.numRot})`);
@@ -336,6 +434,20 @@ class Rig {
   toJSON() {
     return this.copy();
   }
+}
+
+// The rig errors of a partial decode (rs_segment_error_*), as frozen plain objects.
+function segmentErrors(core, pointer) {
+  const x = core.x;
+  const errors = [];
+  const count = x.rs_segment_error_count(pointer) >>> 0;
+  for (let i = 0; i < count; i++) {
+    const code = core.codeName(x.rs_segment_error_code(pointer, i));
+    const path = core.string(x.rs_segment_error_path(pointer, i, core.scratch + 4));
+    const message = core.string(x.rs_segment_error_message(pointer, i, core.scratch + 4));
+    errors.push(Object.freeze({ code, path, message }));
+  }
+  return errors;
 }
 
 /** A decoded segment. Call free() when done (idempotent); its rigs' arrays die with it. */
@@ -363,6 +475,8 @@ class Segment {
     const rigs = [];
     for (let i = 0; i < count; i++) rigs.push(new Rig(INTERNAL, this.#state, core, pointer, i));
     this.rigs = Object.freeze(rigs);
+    /** Rigs a partial decode left out, in rig order: { code, path, message }; always empty after a strict decode. */
+    this.errors = Object.freeze(segmentErrors(core, pointer));
     SEGMENT_HANDLES.set(this, { core, pointer, state: this.#state });
   }
 
@@ -397,12 +511,12 @@ class Segment {
       return {
         id: rig.id, type: rig.type, name: rig.name, startFrame: rig.startFrame, endFrame: rig.endFrame,
         frameCount: rig.frameCount, numRot: rig.numRot, numOff: rig.numOff, numLen: rig.numLen,
-        loc: part(rig.loc), boneRot: part(rig.boneRot), boneOff: part(rig.boneOff), boneLen: part(rig.boneLen),
+        fields: [...rig.fields], loc: part(rig.loc), boneRot: part(rig.boneRot), boneOff: part(rig.boneOff), boneLen: part(rig.boneLen),
       };
     });
     return {
       version: this.version, startFrame: this.startFrame, endFrame: this.endFrame, fps: this.fps,
-      rigs, buffer: arena.buffer,
+      rigs, errors: this.errors.map((error) => ({ ...error })), buffer: arena.buffer,
     };
   }
 
@@ -526,18 +640,20 @@ class Decoder {
 
   /**
    * Decodes one segment (Uint8Array, any ArrayBuffer view, ArrayBuffer or string). Throws
-   * RigDecodeError (code, path) for bad input; the decoder stays usable.
+   * RigDecodeError (code, path) for bad input; the decoder stays usable. `options`: `fields`
+   * (names of FIELD_NAMES to decode; default all), `rigs` (ids, or { ids, types }; default all),
+   * `partial` (keep the rigs that decode, list the others in segment.errors).
    */
-  decode(input) {
-    return this.#live().decode(input);
+  decode(input, options) {
+    return this.#live().decode(input, options);
   }
 
   /** Decodes each input, calls fn(segment, index), frees the segment when fn returns or throws. */
-  decodeEach(inputs, fn) {
+  decodeEach(inputs, fn, options) {
     const results = [];
     let index = 0;
     for (const input of inputs) {
-      const segment = this.decode(input);
+      const segment = this.decode(input, options);
       try {
         results.push(fn(segment, index++));
       } finally {
@@ -548,17 +664,17 @@ class Decoder {
   }
 
   /** Decodes every input into copies (segment.toArrays()); nothing stays in WASM memory. */
-  decodeMany(inputs) {
-    return this.decodeEach(inputs, (segment) => segment.toArrays());
+  decodeMany(inputs, options) {
+    return this.decodeEach(inputs, (segment) => segment.toArrays(), options);
   }
 
   /**
    * Streams segments from an (async) iterable of inputs. Each yielded segment is freed when the
    * consumer asks for the next one or leaves the loop, so keep copies of what must outlive it.
    */
-  async *stream(inputs) {
+  async *stream(inputs, options) {
     for await (const input of inputs) {
-      const segment = this.decode(input);
+      const segment = this.decode(input, options);
       try {
         yield segment;
       } finally {

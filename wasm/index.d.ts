@@ -121,8 +121,37 @@ export interface RigFields {
   readonly boneLen: Float32Array;
 }
 
+/** A rig field's name, as in the JSON and FIELD_NAMES. */
+export type FieldName = 'loc' | 'boneRot' | 'boneOff' | 'boneLen';
+
 /** A rig copied out of WASM memory: safe to keep, post or transfer. */
-export interface RigArrays extends RigInfo, RigFields {}
+export interface RigArrays extends RigInfo, RigFields {
+  /** The fields decoded (decode option `fields`); the others are empty arrays. Always set by
+   *  this package; a copy without it (another decoder's) holds every field. */
+  readonly fields?: FieldName[];
+}
+
+/** A rig a partial decode left out: the error of its first bad key. */
+export interface RigError {
+  /** The error code's name ("ZFP_TRUNCATED"). */
+  readonly code: RigErrorCode;
+  /** The JSON path, naming the rig ("rigs[1].boneRot"). */
+  readonly path: string;
+  readonly message: string;
+}
+
+/** What decoder.decode() and the worker pool's decode() may be told. */
+export interface DecodeOptions {
+  /** The fields to decode (default all); the others skip base64 and zfp and read as empty arrays,
+   *  with rig.fields / rig.has() telling them apart. Every JSON check still applies. */
+  fields?: readonly FieldName[];
+  /** The rigs to keep (default all): these ids, or the rigs whose id is in `ids` or type in
+   *  `types`. The others are validated as JSON but not decoded and not in segment.rigs. */
+  rigs?: readonly string[] | { ids?: readonly string[]; types?: readonly string[] };
+  /** true: a rig whose own data is bad is left out and reported in segment.errors instead of
+   *  failing the whole decode (segment structure, limits and JSON syntax still fail it). */
+  partial?: boolean;
+}
 
 /** A segment copied out of WASM memory (segment.toArrays(), decodeMany, the worker). */
 export interface SegmentArrays {
@@ -131,6 +160,8 @@ export interface SegmentArrays {
   readonly endFrame: number;
   readonly fps: number;
   readonly rigs: RigArrays[];
+  /** Rigs a partial decode left out (empty after a strict decode; always set by this package). */
+  readonly errors?: RigError[];
   /** The one buffer all rig arrays view (transfer it to move the whole copy). */
   readonly buffer: ArrayBuffer;
 }
@@ -164,11 +195,17 @@ export interface HumanoidPose {
 export interface Rig extends RigInfo, RigFields {
   /** Position of the rig in segment.rigs. */
   readonly index: number;
+  /** The fields decoded (decode option `fields`), in arena order; the others are empty arrays. */
+  readonly fields: readonly FieldName[];
+  /** True when `field` was decoded (even if the rig has no such values, e.g. a ball's boneRot). */
+  has(field: FieldName): boolean;
   /** A copy that outlives the segment. */
   copy(): RigArrays;
-  /** The pose at an absolute, possibly fractional frame (clamped to the rig's range). */
+  /** The pose at an absolute, possibly fractional frame (clamped to the rig's range); throws
+   *  RigDecodeError INVALID_ARGUMENT when a field the rig has values for was not decoded. */
   sample(frame: number, out?: RigPose): RigPose;
-  /** Forward kinematics in WASM (humanoids only: numRot 20); throws RigDecodeError otherwise. */
+  /** Forward kinematics in WASM (humanoids only: numRot 20, every field with values decoded);
+   *  throws RigDecodeError otherwise. */
   pose(frame: number, out?: HumanoidPose): HumanoidPose;
   toJSON(): RigArrays;
 }
@@ -180,6 +217,8 @@ export interface Segment {
   readonly fps: number;
   readonly frameCount: number;
   readonly rigs: readonly Rig[];
+  /** Rigs a partial decode left out, in rig order (empty after a strict decode). */
+  readonly errors: readonly RigError[];
   /** True once free() has run. */
   readonly freed: boolean;
   /** The rig with this id. */
@@ -299,13 +338,13 @@ export interface Decoder {
   /** Bytes allocated in the C heap (flat across decode/free cycles). */
   heapUsed(): number;
   /** Throws RigDecodeError for bad input; the decoder stays usable. */
-  decode(input: SegmentInput): Segment;
+  decode(input: SegmentInput, options?: DecodeOptions): Segment;
   /** Decodes each input and calls fn; each segment is freed when fn returns or throws. */
-  decodeEach<T>(inputs: Iterable<SegmentInput>, fn: (segment: Segment, index: number) => T): T[];
+  decodeEach<T>(inputs: Iterable<SegmentInput>, fn: (segment: Segment, index: number) => T, options?: DecodeOptions): T[];
   /** Decodes each input into a copy; nothing stays in WASM memory. */
-  decodeMany(inputs: Iterable<SegmentInput>): SegmentArrays[];
+  decodeMany(inputs: Iterable<SegmentInput>, options?: DecodeOptions): SegmentArrays[];
   /** Yields segments; each is freed when the next one is requested or the loop ends. */
-  stream(inputs: AsyncIterable<SegmentInput> | Iterable<SegmentInput>): AsyncGenerator<Segment, void, undefined>;
+  stream(inputs: AsyncIterable<SegmentInput> | Iterable<SegmentInput>, options?: DecodeOptions): AsyncGenerator<Segment, void, undefined>;
   /** Motion metrics over this decoder's segments (throws RigDecodeError for an unknown option). */
   createMetrics(options?: MotionMetricsOptions): MotionMetrics;
   /** Frees every live segment and metrics object, and the decoder. Idempotent. */
@@ -328,7 +367,7 @@ export interface WorkerDecoder {
   readonly pendingPerWorker: readonly number[];
   /** Decodes in the least busy worker. `transfer: true` hands an ArrayBuffer input (or a
    *  Uint8Array spanning its buffer) over instead of copying it. Rejects with RigDecodeError. */
-  decode(input: SegmentInput, options?: { transfer?: boolean }): Promise<SegmentArrays>;
+  decode(input: SegmentInput, options?: DecodeOptions & { transfer?: boolean }): Promise<SegmentArrays>;
   /** Stops the workers; pending and later decodes reject with SegmentFreedError. */
   terminate(): void;
 }

@@ -24,6 +24,14 @@ function transferable(input) {
   return [];
 }
 
+// The decode options a worker applies (decoder.decode()'s), without the ones left undefined:
+// the worker checks them, so a bad one rejects like a bad input.
+function decodeOptions(options) {
+  const out = {};
+  for (const [name, value] of Object.entries(options)) if (value !== undefined) out[name] = value;
+  return out;
+}
+
 // One worker: its port (post/onMessage/onError/terminate), its requests and pending bytes.
 class PoolWorker {
   constructor(port, label) {
@@ -104,14 +112,16 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
     /**
      * Decodes one segment in the least busy worker; resolves to a SegmentArrays copy (one
      * transferred buffer). `transfer: true` hands the input's ArrayBuffer over instead of
-     * copying it (the caller's buffer is detached).
+     * copying it (the caller's buffer is detached); `fields`, `rigs` and `partial` are the
+     * options of decoder.decode(), applied in the worker (the copy holds only what was decoded).
      */
-    decode(input, { transfer = false } = {}) {
+    decode(input, { transfer = false, fields, rigs, partial } = {}) {
       if (terminated) return Promise.reject(terminated);
       const live = workers.filter((w) => !w.broken);
       if (!live.length) return Promise.reject(workers[0].broken);
       const target = live.reduce((best, w) => (w.pendingBytes < best.pendingBytes ? w : best));
-      return target.call(nextId++, { op: 'decode', input }, transfer ? transferable(input) : [], Math.max(1, inputBytes(input)));
+      const message = { op: 'decode', input, options: decodeOptions({ fields, rigs, partial }) };
+      return target.call(nextId++, message, transfer ? transferable(input) : [], Math.max(1, inputBytes(input)));
     },
     /** Stops every worker; pending and later decodes reject with SegmentFreedError. */
     terminate() {

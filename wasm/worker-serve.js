@@ -3,7 +3,8 @@
 //   { id, op: 'init', module, variant, options } -> { id, ok: true, result: { variant } }
 //       module: the WebAssembly.Module compiled by the main thread (so the worker never fetches
 //       or embeds the .wasm and works wherever the main thread could load it); must come first.
-//   { id, op: 'decode', input }                  -> { id, ok: true, result: SegmentArrays }
+//   { id, op: 'decode', input, options }         -> { id, ok: true, result: SegmentArrays }
+//       options: decoder.decode()'s ({ fields, rigs, partial }; omitted = defaults)
 //       all rig arrays view one ArrayBuffer (result.buffer), which is transferred: nothing stays
 //       allocated in the worker after a reply and nothing is copied on the way back.
 //   any failure                                  -> { id, ok: false, error: { name, code, path, detail, message } }
@@ -32,7 +33,7 @@ export function serve(post) {
     }
     if (message.op === 'decode') {
       if (!decoderPromise) throw new Error('rigstream worker: send init before decode');
-      const segment = (await decoderPromise).decode(message.input);
+      const segment = (await decoderPromise).decode(message.input, message.options);
       try {
         const result = segment.toArrays();
         return { result, transfer: [result.buffer] };

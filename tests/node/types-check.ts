@@ -5,6 +5,7 @@ import {
   RigDecodeError, SegmentFreedError, ERROR_CODES, DEFAULT_LIMITS, HUMANOID_JOINTS,
 } from 'rigstream';
 import type { Decoder, Segment, Rig, RigArrays, SegmentArrays, RigPose, RigErrorCode, DecoderOptions, ErrorCodeName } from 'rigstream';
+import type { DecodeOptions, FieldName, RigError } from 'rigstream';
 import type { MotionMetrics, MotionMetricsOptions, MotionSnapshot, RigMotion, TeamMotion, MetricsOptionName } from 'rigstream';
 import * as inline from 'rigstream/inline';
 import type { WorkerRequest, WorkerReply } from 'rigstream/worker';
@@ -26,6 +27,14 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
     const copy: RigArrays = rig.copy();
     const arrays: SegmentArrays = segment.toArrays();
     total += copy.numRot + arrays.buffer.byteLength + (segment.rig('x')?.numOff ?? 0);
+    const only: DecodeOptions = { fields: ['loc'], rigs: { types: ['ball'] }, partial: true };
+    const dashboard: Segment = decoder.decode(bytes, only);
+    const fields: readonly FieldName[] = dashboard.rigs[0].fields;
+    const errors: readonly RigError[] = dashboard.errors;
+    const firstCode: RigErrorCode | undefined = errors[0]?.code;
+    total += fields.length + (dashboard.rigs[0].has('boneRot') ? 1 : 0) + (firstCode?.length ?? 0);
+    total += decoder.decodeMany([bytes], { rigs: ['p1'] }).length + (arrays.errors?.length ?? 0);
+    dashboard.free();
     segment.free();
     const freed: boolean = segment.freed;
     total += freed ? 1 : 0;
@@ -61,7 +70,8 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   decoder.destroy();
   const worker = await createWorkerDecoder({ simd: false, workers: 2, workerUrl: new URL('./w.js', 'http://h/') });
   const fromWorker: SegmentArrays = await worker.decode(bytes.buffer as ArrayBuffer, { transfer: true });
-  total += worker.size + worker.pending;
+  const locOnly: SegmentArrays = await worker.decode(text, { fields: ['loc'], rigs: ['p1'], partial: true });
+  total += worker.size + worker.pending + fromWorker.rigs.length + (locOnly.rigs[0].fields?.length ?? 0);
   worker.terminate();
   {
     using scoped = await inline.createDecoder({ wasmUrl: 'rigstream-simd.wasm' });
