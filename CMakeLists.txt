@@ -107,10 +107,14 @@ foreach(mode module dts)
 endforeach()
 
 file(GLOB RIGSTREAM_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp")
-list(FILTER RIGSTREAM_BENCH_SOURCES EXCLUDE REGEX "/bench_metrics\\.cpp$")  # its own program
+list(FILTER RIGSTREAM_BENCH_SOURCES EXCLUDE REGEX "/bench_(metrics|fields)\\.cpp$")  # own programs
 if(RIGSTREAM_BENCH_SOURCES)
   add_executable(rigstream_bench ${RIGSTREAM_BENCH_SOURCES})
   target_link_libraries(rigstream_bench PRIVATE rigstream_tools)
+endif()
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_fields.cpp")
+  add_executable(rigstream_bench_fields bench/bench_fields.cpp)
+  target_link_libraries(rigstream_bench_fields PRIVATE rigstream_core)
 endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/bench_metrics.cpp")
   add_executable(rigstream_bench_metrics bench/bench_metrics.cpp)
