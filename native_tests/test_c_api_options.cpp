@@ -3,6 +3,7 @@
 // rs_segment_error_*), against the C++ DecodeOptions they set.
 #include <catch2/catch.hpp>
 
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -121,4 +122,79 @@ TEST_CASE("c_api options: partial decodes report rig errors on the segment", "[c
 
   REQUIRE(rs_decoder_set_partial(decoder.handle, 0) == RS_OK);
   CHECK(decode(decoder.handle, example.json(), segment) == RS_ZFP_BAD_MAGIC);
+}
+
+namespace {
+
+// Decodes `text` written into the decoder's own input buffer (rs_decoder_input_buffer).
+int32_t decode_in_place(rs_decoder* decoder, const std::string& text, SegmentHandle& out,
+                        size_t capacity_extra = 0) {
+  rs_segment_free(out.handle);
+  out.handle = nullptr;
+  uint8_t* buffer = rs_decoder_input_buffer(decoder, text.size() + capacity_extra);
+  REQUIRE(buffer != nullptr);
+  std::memcpy(buffer, text.data(), text.size());
+  return rs_decode_input(decoder, text.size(), &out.handle);
+}
+
+bool same_arena(const rs_segment* a, const rs_segment* b) {
+  const size_t n = rs_segment_arena_count(a);
+  return n == rs_segment_arena_count(b) && rs_segment_rig_count(a) == rs_segment_rig_count(b) &&
+         std::memcmp(rs_segment_arena(a), rs_segment_arena(b), n * sizeof(float)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("c_api input buffer: decoding in place equals rs_decode, errors included", "[c_api_options]") {
+  segtest::SeedExample example;
+  const std::string good = example.json();
+  segtest::SeedExample broken;
+  broken.ball.set("boneRot", quoted("AAAA"));
+  const std::string bad = broken.json();
+  Decoder copying, in_place;
+  SegmentHandle a, b;
+  REQUIRE(decode(copying.handle, good, a) == RS_OK);
+  for (size_t extra : {size_t{0}, size_t{1000}}) {
+    REQUIRE(decode_in_place(in_place.handle, good, b, extra) == RS_OK);
+    CHECK(same_arena(a.handle, b.handle));
+  }
+  CHECK(decode(copying.handle, bad, a) == RS_ZFP_BAD_MAGIC);
+  CHECK(decode_in_place(in_place.handle, bad, b) == RS_ZFP_BAD_MAGIC);
+  size_t length = 0;
+  const char* path = rs_last_error_path(in_place.handle, &length);
+  CHECK(string_of(path, length) == "rigs[2].boneRot");
+  // The segment outlives the buffer: asking for the next one does not touch it.
+  REQUIRE(decode_in_place(in_place.handle, good, b) == RS_OK);
+  REQUIRE(rs_decoder_input_buffer(in_place.handle, 10) != nullptr);
+  REQUIRE(decode(copying.handle, good, a) == RS_OK);
+  CHECK(same_arena(a.handle, b.handle));
+}
+
+TEST_CASE("c_api input buffer: sizes beyond the buffer, no buffer, big inputs", "[c_api_options]") {
+  segtest::SeedExample example;
+  const std::string good = example.json();
+  Decoder decoder;
+  SegmentHandle segment;
+  CHECK(rs_decode_input(decoder.handle, 0, &segment.handle) == RS_INVALID_ARGUMENT);  // none asked for
+  CHECK(rs_last_error_code(decoder.handle) == RS_INVALID_ARGUMENT);
+  uint8_t* buffer = rs_decoder_input_buffer(decoder.handle, 16);
+  REQUIRE(buffer != nullptr);
+  CHECK(rs_decode_input(decoder.handle, 17, &segment.handle) == RS_INVALID_ARGUMENT);
+  CHECK(rs_decode_input(decoder.handle, 16, nullptr) == RS_INVALID_ARGUMENT);
+  CHECK(rs_decoder_input_buffer(nullptr, 16) == nullptr);
+  CHECK(rs_decode_input(nullptr, 0, &segment.handle) == RS_INVALID_ARGUMENT);
+  REQUIRE(decode_in_place(decoder.handle, good, segment) == RS_OK);
+  CHECK(rs_decode_input(decoder.handle, good.size(), &segment.handle) == RS_INVALID_ARGUMENT);  // used up
+  REQUIRE(rs_decoder_input_buffer(decoder.handle, good.size()) != nullptr);
+  REQUIRE(decode(decoder.handle, good, segment) == RS_OK);  // rs_decode takes the buffer back
+  CHECK(rs_decode_input(decoder.handle, good.size(), &segment.handle) == RS_INVALID_ARGUMENT);
+
+  // Above the 4 MiB the decoder keeps: decoded alike, and the buffer is freed.
+  std::string big = good;
+  big.insert(big.size() - 1, std::string(5u << 20, ' '));
+  REQUIRE(decode_in_place(decoder.handle, big, segment) == RS_OK);
+  CHECK(rs_segment_rig_count(segment.handle) == 3);
+  CHECK(rs_decode_input(decoder.handle, 0, &segment.handle) == RS_INVALID_ARGUMENT);
+  rs_decoder_set_limit(decoder.handle, RS_LIMIT_MAX_INPUT_BYTES, 100);
+  CHECK(decode_in_place(decoder.handle, good, segment) == RS_INPUT_TOO_LARGE);
 }

@@ -175,7 +175,7 @@ class Core {
       `input is ${size} bytes, more than the limit of ${this.maxInputBytes} bytes`);
   }
 
-  // Copies the input into WASM memory; returns [pointer, size].
+  // Copies bytes or a string into a new rs_alloc block (free it with rs_free); returns [pointer, size].
   copyIn(input) {
     if (typeof input === 'string') return this.copyInString(input);
     const bytes = asBytes(input);
@@ -199,6 +199,33 @@ class Core {
 
   codeName(code) {
     return utf8Decoder.decode(this.cString(this.x.rs_error_code_name(code)));
+  }
+
+  // Writes the input once, into the decoder's own buffer that the parser then reads in place
+  // (rs_decoder_input_buffer: padded, reused from decode to decode); returns its size in bytes.
+  // The view written through is made after the call that may grow memory, and dropped here.
+  writeInput(input) {
+    if (typeof input === 'string') return this.writeString(input);
+    const bytes = asBytes(input);
+    if (bytes.length > this.maxInputBytes) throw this.tooLarge(bytes.length);
+    const pointer = this.inputBuffer(bytes.length);
+    new Uint8Array(this.memory.buffer, pointer, bytes.length).set(bytes);
+    return bytes.length;
+  }
+
+  writeString(text) {
+    // Each UTF-16 unit becomes at least 1 and at most 3 UTF-8 bytes.
+    if (text.length > this.maxInputBytes) throw this.tooLarge(text.length);
+    if (text.length > (1 << 22)) return this.writeInput(utf8Encoder.encode(text));  // exact size instead of a 3x buffer
+    const capacity = text.length * 3;
+    const pointer = this.inputBuffer(capacity);
+    return utf8Encoder.encodeInto(text, new Uint8Array(this.memory.buffer, pointer, capacity)).written;
+  }
+
+  inputBuffer(capacity) {
+    const pointer = this.callModule(() => this.x.rs_decoder_input_buffer(this.handle, capacity)) >>> 0;
+    if (pointer === 0) throw new RigDecodeError('OUT_OF_MEMORY', '', `cannot allocate ${capacity} bytes for the input`);
+    return pointer;
   }
 
   lastError(code) {
@@ -237,13 +264,8 @@ class Core {
     this.checkUsable();
     const settings = decodeSettings(options);
     this.applySettings(settings);
-    const [pointer, size] = this.copyIn(input);
-    let code;
-    try {
-      code = this.callModule(() => this.x.rs_decode(this.handle, pointer, size, this.scratch));
-    } finally {
-      if (!this.trapped) this.x.rs_free(pointer);  // a trapped module is not called again
-    }
+    const size = this.writeInput(input);
+    const code = this.callModule(() => this.x.rs_decode_input(this.handle, size, this.scratch));
     if (code !== 0) throw this.lastError(code);
     const segmentPointer = this.u32(this.scratch);
     try {

@@ -158,6 +158,21 @@ int32_t rs_decoder_set_partial(rs_decoder* decoder, int32_t partial);
  * NULL `data` with a non-zero size, give RS_INVALID_ARGUMENT. Safe for untrusted input. */
 int32_t rs_decode(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out);
 
+/* The input without a copy (WebAssembly hosts write their bytes once, straight into the memory
+ * the parser reads): returns a buffer owned by the decoder with at least `capacity` writable
+ * bytes, followed by the JSON parser's padding; write one segment's bytes into its start and call
+ * rs_decode_input. The buffer is reused from decode to decode (inputs above 4 MiB get one that
+ * rs_decode_input frees) and stays valid until the next rs_decoder_input_buffer, rs_decode or
+ * rs_decode_input on this decoder, or its destruction. NULL for a NULL decoder or when out of
+ * memory. */
+uint8_t* rs_decoder_input_buffer(rs_decoder* decoder, size_t capacity);
+
+/* Decodes the first `size` bytes of the buffer of the last rs_decoder_input_buffer where they
+ * lie, as rs_decode would decode them (same results, errors and limits); its contents are
+ * unspecified afterwards. RS_INVALID_ARGUMENT (recorded like every error) for a NULL `out`, no
+ * buffer asked for since the last decode, or `size` above its capacity; NULL decoder likewise. */
+int32_t rs_decode_input(rs_decoder* decoder, size_t size, rs_segment** out);
+
 /* The status of the decoder's last rs_decode (RS_OK after a success); RS_INVALID_ARGUMENT for a
  * NULL decoder. */
 int32_t rs_last_error_code(const rs_decoder* decoder);

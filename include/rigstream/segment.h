@@ -169,6 +169,18 @@ class SegmentDecoder {
   // Same contract as decode_segment() with options().
   Result<Segment> decode(const uint8_t* json, size_t size);
 
+  // The input without a copy: input_buffer(capacity) returns this decoder's own buffer of at
+  // least `capacity` bytes followed by the JSON parser's padding (kInputPadding), or nullptr when
+  // out of memory; write the JSON into its first bytes, then decode_in_place(size) with size <=
+  // capacity parses it where it lies (decode() copies its input there first). The buffer stays
+  // valid until the next input_buffer(), decode(), release_memory() or destruction; after
+  // decode_in_place() its contents are unspecified. A buffer larger than
+  // kMaxRetainedInputBytes is freed by decode_in_place(). Errors: invalid_argument when size
+  // exceeds the capacity asked for (or no buffer was asked for), otherwise as decode().
+  static constexpr size_t kInputPadding = 64;  // SIMDJSON_PADDING (checked in segment.cpp)
+  uint8_t* input_buffer(size_t capacity);
+  Result<Segment> decode_in_place(size_t size);
+
   DecodeOptions& options() noexcept { return options_; }
   const DecodeOptions& options() const noexcept { return options_; }
 

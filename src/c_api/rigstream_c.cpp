@@ -155,21 +155,33 @@ const rigstream::Error* segment_error_at(const rs_segment* segment, size_t error
   return &segment->segment.errors[error];
 }
 
-// Runs decode_segment and stores the outcome; a native bad_alloc becomes out_of_memory.
-int32_t decode_into(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segment** out) {
-  rigstream::Result<rigstream::Segment> result = decoder->decoder.decode(data, size);
-  if (!result.ok()) {
-    decoder->last_error = result.error();
-    return code_of(decoder->last_error.code);
+// Stores the outcome of a decode (`run` returns its Result) in *out or the decoder's last error;
+// a native bad_alloc becomes out_of_memory.
+template <class Run>
+int32_t decode_into(rs_decoder* decoder, rs_segment** out, Run&& run) {
+  decoder->last_error = rigstream::Error{};
+#if defined(__cpp_exceptions)
+  try {
+#endif
+    rigstream::Result<rigstream::Segment> result = run();
+    if (!result.ok()) {
+      decoder->last_error = result.error();
+      return code_of(decoder->last_error.code);
+    }
+    rs_segment* segment = new (std::nothrow) rs_segment{result.take()};
+    if (!segment) {
+      decoder->last_error = rigstream::make_error(ErrorCode::out_of_memory, "",
+                                                  "out of memory while storing the decoded segment");
+      return code_of(ErrorCode::out_of_memory);
+    }
+    *out = segment;
+    return code_of(ErrorCode::ok);
+#if defined(__cpp_exceptions)
+  } catch (const std::bad_alloc&) {
+    decoder->last_error = rigstream::make_error(ErrorCode::out_of_memory, "", "out of memory while decoding");
+    return RS_OUT_OF_MEMORY;
   }
-  rs_segment* segment = new (std::nothrow) rs_segment{result.take()};
-  if (!segment) {
-    decoder->last_error = rigstream::make_error(ErrorCode::out_of_memory, "",
-                                                "out of memory while storing the decoded segment");
-    return code_of(ErrorCode::out_of_memory);
-  }
-  *out = segment;
-  return code_of(ErrorCode::ok);
+#endif
 }
 
 // Samples one rig at local frame t (pose::sample) and runs forward kinematics on the result.
@@ -356,20 +368,32 @@ int32_t rs_decode(rs_decoder* decoder, const uint8_t* data, size_t size, rs_segm
         ErrorCode::invalid_argument, "", !out ? "rs_decode: out is NULL" : "rs_decode: data is NULL");
     return RS_INVALID_ARGUMENT;
   }
-  decoder->last_error = rigstream::Error{};
   static const uint8_t kEmpty[1] = {0};
   const uint8_t* bytes = data ? data : kEmpty;
+  return decode_into(decoder, out, [&] { return decoder->decoder.decode(bytes, size); });
+}
+
+uint8_t* rs_decoder_input_buffer(rs_decoder* decoder, size_t capacity) {
+  if (!decoder) return nullptr;
 #if defined(__cpp_exceptions)
   try {
-    return decode_into(decoder, bytes, size, out);
+    return decoder->decoder.input_buffer(capacity);
   } catch (const std::bad_alloc&) {
-    decoder->last_error = rigstream::make_error(ErrorCode::out_of_memory, "",
-                                                "out of memory while decoding");
-    return RS_OUT_OF_MEMORY;
+    return nullptr;
   }
 #else
-  return decode_into(decoder, bytes, size, out);
+  return decoder->decoder.input_buffer(capacity);
 #endif
+}
+
+int32_t rs_decode_input(rs_decoder* decoder, size_t size, rs_segment** out) {
+  if (out) *out = nullptr;
+  if (!decoder) return RS_INVALID_ARGUMENT;
+  if (!out) {
+    decoder->last_error = rigstream::make_error(ErrorCode::invalid_argument, "", "rs_decode_input: out is NULL");
+    return RS_INVALID_ARGUMENT;
+  }
+  return decode_into(decoder, out, [&] { return decoder->decoder.decode_in_place(size); });
 }
 
 int32_t rs_last_error_code(const rs_decoder* decoder) {

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <new>
 #include <unordered_set>
 
 #include "rigstream/base64.h"
@@ -445,26 +446,51 @@ const char* field_name(Field field) noexcept {
   return "unknown";
 }
 
-// The padded input copy and the parser of one decode: a SegmentDecoder's own, or temporary ones.
+static_assert(SegmentDecoder::kInputPadding == simdjson::SIMDJSON_PADDING,
+              "kInputPadding is the JSON parser's padding");
+
+// The padded input and the parser of one decode: a SegmentDecoder's own, or temporary ones.
 struct SegmentDecoder::Scratch {
   ByteBuffer input;  // the JSON followed by SIMDJSON_PADDING bytes (simdjson reads past the end)
+  size_t capacity = 0;  // input bytes a host may write (input_buffer), 0 when none was asked for
   od::parser parser;
+
+  // Sizes `input` for `capacity` bytes of JSON and the padding; false when out of memory.
+  bool reserve(size_t capacity_bytes) {
+#if defined(__cpp_exceptions)
+    try {
+      input.resize(capacity_bytes + simdjson::SIMDJSON_PADDING);
+    } catch (const std::bad_alloc&) {
+      return false;
+    }
+#else
+    input.resize(capacity_bytes + simdjson::SIMDJSON_PADDING);
+#endif
+    capacity = capacity_bytes;
+    return true;
+  }
+
+  // The first `size` bytes of `input`, already written, as a view simdjson may read
+  // SIMDJSON_PADDING past (the padding is zeroed here: whatever a host left there is not JSON).
+  simdjson::padded_string_view in_place(size_t size) {
+    std::memset(input.data() + size, 0, simdjson::SIMDJSON_PADDING);
+    return simdjson::padded_string_view(reinterpret_cast<const char*>(input.data()), size,
+                                        size + simdjson::SIMDJSON_PADDING);
+  }
 
   // Copies `json` into `input` and returns a view simdjson may read SIMDJSON_PADDING past.
   simdjson::padded_string_view pad(const uint8_t* json, size_t size) {
     input.resize(size + simdjson::SIMDJSON_PADDING);
+    capacity = 0;
     if (size != 0) std::memcpy(input.data(), json, size);
-    std::memset(input.data() + size, 0, simdjson::SIMDJSON_PADDING);
-    return simdjson::padded_string_view(reinterpret_cast<const char*>(input.data()), size,
-                                        input.size());
+    return in_place(size);
   }
 };
 
 namespace {
 
-Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* json, size_t size,
-                            const DecodeOptions& options) {
-  const simdjson::padded_string_view input = scratch.pad(json, size);
+Result<Segment> decode_padded(SegmentDecoder::Scratch& scratch, simdjson::padded_string_view input,
+                              const DecodeOptions& options) {
   od::document doc;
   if (auto code = scratch.parser.iterate(input).get(doc)) return iterate_error(code);
   RawSegment raw;
@@ -475,6 +501,11 @@ Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* jso
   Segment seg;
   if (Error e = build_segment(raw, options, seg); failed(e)) return e;
   return seg;
+}
+
+Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* json, size_t size,
+                            const DecodeOptions& options) {
+  return decode_padded(scratch, scratch.pad(json, size), options);
 }
 
 Error check_input(const uint8_t* json, size_t size, const Limits& limits) {
@@ -502,6 +533,28 @@ SegmentDecoder::SegmentDecoder(SegmentDecoder&&) noexcept = default;
 SegmentDecoder& SegmentDecoder::operator=(SegmentDecoder&&) noexcept = default;
 
 void SegmentDecoder::release_memory() noexcept { scratch_.reset(); }
+
+uint8_t* SegmentDecoder::input_buffer(size_t capacity) {
+  if (capacity > SIZE_MAX - simdjson::SIMDJSON_PADDING) return nullptr;
+  if (!scratch_) scratch_ = std::unique_ptr<Scratch>(new (std::nothrow) Scratch());
+  if (!scratch_ || !scratch_->reserve(capacity)) return nullptr;
+  return scratch_->input.data();
+}
+
+Result<Segment> SegmentDecoder::decode_in_place(size_t size) {
+  if (!scratch_ || size > scratch_->capacity)
+    return make_error(ErrorCode::invalid_argument, "",
+                      format("decode_in_place of %zu bytes, more than the input buffer holds", size));
+  Scratch& scratch = *scratch_;
+  scratch.capacity = 0;  // one decode per buffer: its bytes are not the input any more
+  const bool oversized = scratch.input.size() > kMaxRetainedInputBytes + simdjson::SIMDJSON_PADDING;
+  Result<Segment> result = [&]() -> Result<Segment> {
+    if (Error e = check_input(scratch.input.data(), size, options_.limits); failed(e)) return e;
+    return decode_padded(scratch, scratch.in_place(size), options_);
+  }();
+  if (oversized) release_memory();  // as decode() does with temporary buffers
+  return result;
+}
 
 Result<Segment> SegmentDecoder::decode(const uint8_t* json, size_t size) {
   if (Error e = check_input(json, size, options_.limits); failed(e)) return e;
