@@ -311,3 +311,28 @@ TEST_CASE("options: a SegmentDecoder reused across selections gives what decode_
     }
   }
 }
+
+TEST_CASE("payloads: read in place unless escaped, the same values either way", "[segment_options]") {
+  segtest::SeedExample plain;
+  const auto reference = decode(plain.json());
+  REQUIRE(reference.ok());
+  // The same document with JSON escapes in every payload: "\/" for '/', "\u0041" for 'A' and a
+  // trailing "\u0000" (the reference producer's terminator), which the parser must unescape.
+  auto escaped = [](std::string text) {
+    std::string out;
+    for (char c : text) out += c == '/' ? std::string("\\/") : c == 'A' ? std::string("\\u0041") : std::string(1, c);
+    return out.substr(0, out.size() - 1) + "\\u0000";
+  };
+  segtest::SeedExample e;
+  e.player1.set("boneRot", quoted(escaped(to_base64(e.p1_rot.bytes) + "x")));
+  e.ball.set("loc", quoted(escaped(to_base64(e.ball_loc.bytes) + "x")));
+  const auto decoded = decode(e.json());
+  REQUIRE(decoded.ok());
+  CHECK(rigstream_test::same_segment(decoded.value(), reference.value()));
+  // A raw control character inside a payload is malformed JSON whichever way it would be read.
+  segtest::SeedExample bad;
+  std::string rot = to_base64(bad.p1_rot.bytes);
+  rot[4] = '\t';
+  bad.player1.set("boneRot", quoted(rot));
+  CHECK(decode(bad.json()).error().code == ErrorCode::json_syntax);
+}

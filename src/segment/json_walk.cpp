@@ -2,6 +2,7 @@
 #include "segment/json_walk.h"
 
 #include <cstdio>
+#include <cstring>
 
 namespace rigstream {
 namespace json {
@@ -203,6 +204,30 @@ Error get_string(od::value& value, const Path& path, std::string_view& out) {
   if (Error e = expect_type(value, path, od::json_type::string, "a string"); e.code != ErrorCode::ok)
     return e;
   if (auto code = value.get_string().get(out)) return syntax_error(path, code);
+  return {};
+}
+
+// The characters of a string token ("..." and the whitespace after it, as raw_json_token gives
+// it) when they hold no escape, so that they are the string's value as written; false otherwise.
+bool unescaped_contents(std::string_view token, std::string_view& out) {
+  size_t end = token.size();
+  while (end > 0 && is_json_space(token[end - 1])) --end;
+  if (end < 2 || token[0] != '"' || token[end - 1] != '"') return false;
+  const std::string_view inner = token.substr(1, end - 2);
+  if (std::memchr(inner.data(), '\\', inner.size()) || std::memchr(inner.data(), '"', inner.size()))
+    return false;
+  out = inner;
+  return true;
+}
+
+Error get_string_in_place(od::value& value, const Path& path, std::string_view& out) {
+  if (Error e = expect_type(value, path, od::json_type::string, "a string"); e.code != ErrorCode::ok)
+    return e;
+  std::string_view inner;
+  if (!unescaped_contents(value.raw_json_token(), inner)) return get_string(value, path, out);
+  od::raw_json_string raw;  // consumes the value without unescaping it
+  if (auto code = value.get_raw_json_string().get(raw)) return syntax_error(path, code);
+  out = inner;
   return {};
 }
 

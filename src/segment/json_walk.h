@@ -63,6 +63,12 @@ bool is_json_number(std::string_view token) noexcept;
 // Typed getters for known keys. Each consumes the value, and fails with wrong_type for another
 // JSON type, json_syntax for a malformed value, bad_value for numbers outside the C++ type.
 Error get_string(od::value& value, const Path& path, std::string_view& out);
+// get_string() without a copy where none is needed: a string without escapes is returned as a
+// view into the input document itself (valid while the input lives, which the parser reads in
+// place); one with escapes is unescaped into the parser's string buffer, as get_string() does.
+// The input's UTF-8 and control characters were checked for the whole document when it was
+// iterated, so both ways accept and reject the same strings.
+Error get_string_in_place(od::value& value, const Path& path, std::string_view& out);
 // Integers must be written without fraction or exponent ("120", not "120.0" or "1.2e2").
 Error get_int64(od::value& value, const Path& path, int64_t& out);
 Error get_double(od::value& value, const Path& path, double& out);

@@ -36,7 +36,7 @@ struct OptionalInt {
 struct RawField {
   bool present = false;
   std::string_view key;   // the key as written ("rot" or "boneRot")
-  std::string_view text;  // base64, valid while the parser lives
+  std::string_view text;  // base64: in the input itself (or the parser's buffer if escaped)
 };
 
 struct RawRig {

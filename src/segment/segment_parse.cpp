@@ -176,7 +176,7 @@ Error parse_zfp_spec(od::value& value, const Path& path, uint32_t depth, uint32_
 Error parse_field_text(od::value& value, const Path& path, std::string_view key, RawField& field) {
   field.present = true;
   field.key = key;
-  return json::get_string(value, path, field.text);
+  return json::get_string_in_place(value, path, field.text);  // base64 is decoded from the input
 }
 
 Error parse_rig_key(int index, std::string_view key, od::value& value, const Path& path,
