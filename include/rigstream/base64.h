@@ -23,6 +23,10 @@ size_t decoded_size(const char* text, size_t size) noexcept;
 // naming the offset. The ByteBuffer form skips zero-filling the bytes it is about to write.
 Error decode(const char* text, size_t size, std::vector<uint8_t>& out);
 Error decode(const char* text, size_t size, ByteBuffer& out);
+// Decodes into `capacity` bytes at `out` (a buffer shared by many payloads), storing the
+// decoded size in `written` (0 after an error). Errors as above; invalid_argument when the
+// decoded bytes would not fit (text.size() / 4 * 3 always does).
+Error decode(const char* text, size_t size, uint8_t* out, size_t capacity, size_t& written);
 
 // `size` without the NUL characters that end `text`. A field payload is decoded from this much
 // of its JSON string: one common base64 encoder (APR's) counts the C string's terminator in the

@@ -116,37 +116,54 @@ size_t size_without_trailing_nuls(const char* text, size_t size) noexcept {
 
 namespace {
 
+Error bad_length(size_t size) {
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "base64 length %zu is not a multiple of 4", size);
+  return make_error(ErrorCode::base64_invalid, "", buffer);
+}
+
+// Decodes a non-empty text whose length is a multiple of 4 and whose last group holds `pad`
+// '=' into `dst` (room for size / 4 * 3 - pad bytes).
+Error decode_groups(const char* text, size_t size, size_t pad, uint8_t* dst) {
+  const auto* src = reinterpret_cast<const unsigned char*>(text);
+  const size_t full_groups = size / 4 - 1;  // the last group may hold padding
+  for (size_t g = 0; g < full_groups; ++g, src += 4, dst += 3) {
+    const uint32_t v = group_value(src);
+    if (v & kInvalid) return bad_character(text, first_bad_offset(text, g * 4, 4));
+    dst[0] = static_cast<uint8_t>(v >> 16);
+    dst[1] = static_cast<uint8_t>(v >> 8);
+    dst[2] = static_cast<uint8_t>(v);
+  }
+  return decode_last_group(text, size - 4, pad, dst);
+}
+
 // Both decode() overloads: sizes `out`, then writes every byte of it (or clears it on error).
 template <class Bytes>
 Error decode_into(const char* text, size_t size, Bytes& out) {
   out.clear();
   if (size == 0) return {};
-  if (size % 4 != 0) {
-    char buffer[96];
-    std::snprintf(buffer, sizeof buffer, "base64 length %zu is not a multiple of 4", size);
-    return make_error(ErrorCode::base64_invalid, "", buffer);
-  }
+  if (size % 4 != 0) return bad_length(size);
   const size_t pad = padding_count(text, size);
   out.resize(size / 4 * 3 - pad);
-  uint8_t* dst = out.data();
-  const auto* src = reinterpret_cast<const unsigned char*>(text);
-  const size_t full_groups = size / 4 - 1;  // the last group may hold padding
-  for (size_t g = 0; g < full_groups; ++g, src += 4, dst += 3) {
-    const uint32_t v = group_value(src);
-    if (v & kInvalid) {
-      out.clear();
-      return bad_character(text, first_bad_offset(text, g * 4, 4));
-    }
-    dst[0] = static_cast<uint8_t>(v >> 16);
-    dst[1] = static_cast<uint8_t>(v >> 8);
-    dst[2] = static_cast<uint8_t>(v);
-  }
-  Error last = decode_last_group(text, size - 4, pad, dst);
-  if (last.code != ErrorCode::ok) out.clear();
-  return last;
+  Error e = decode_groups(text, size, pad, out.data());
+  if (e.code != ErrorCode::ok) out.clear();
+  return e;
 }
 
 }  // namespace
+
+Error decode(const char* text, size_t size, uint8_t* out, size_t capacity, size_t& written) {
+  written = 0;
+  if (size == 0) return {};
+  if (size % 4 != 0) return bad_length(size);
+  const size_t pad = padding_count(text, size);
+  const size_t bytes = size / 4 * 3 - pad;
+  if (bytes > capacity)
+    return make_error(ErrorCode::invalid_argument, "", "base64 output does not fit the buffer given");
+  Error e = decode_groups(text, size, pad, out);
+  if (e.code == ErrorCode::ok) written = bytes;
+  return e;
+}
 
 Error decode(const char* text, size_t size, std::vector<uint8_t>& out) {
   return decode_into(text, size, out);

@@ -87,7 +87,8 @@ constexpr uint64_t kMaxArenaValues = static_cast<uint64_t>(SIZE_MAX / sizeof(flo
 
 // One field of one rig after its zfp header has been read and matched, ready to decode.
 struct PlannedField {
-  ByteBuffer bytes;
+  const uint8_t* bytes = nullptr;  // the decoded payload, in Plan::payload
+  size_t size = 0;
   zfp::Header header;
   std::string path;
   size_t rig = 0;         // its rig's index in Segment::rigs
@@ -96,6 +97,10 @@ struct PlannedField {
 
 struct Plan {
   std::vector<PlannedField> fields;
+  // Every decoded payload, one after another: one buffer sized once per decode (and kept by a
+  // SegmentDecoder across decodes) instead of a buffer per field.
+  ByteBuffer* payload = nullptr;
+  size_t payload_used = 0;
   uint64_t total_values = 0;    // floats of the fields to decode: the arena's size
   uint64_t checked_values = 0;  // floats of every field of every rig, decoded or not (Limits)
   size_t rig = 0, json_index = 0;  // the rig being planned: index in Segment::rigs and in JSON
@@ -202,7 +207,7 @@ Error with_path(Error error, const std::string& path) {
 Error read_field_header(const PlannedField& field, const detail::ZfpSpec& spec,
                         const Expected& expected, const Limits& limits, zfp::Header& header) {
   Result<zfp::Header> read =
-      zfp::read_header(field.bytes.data(), field.bytes.size(), limits.max_values_per_field);
+      zfp::read_header(field.bytes, field.size, limits.max_values_per_field);
   if (read.ok()) {
     header = read.value();
     return {};
@@ -246,8 +251,13 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
   planned.path = path;
   planned.rig = plan.rig;
   planned.json_index = plan.json_index;
-  if (Error e = base64::decode(text.text.data(), payload_size, planned.bytes); failed(e))
+  uint8_t* bytes = plan.payload->data() + plan.payload_used;
+  if (Error e = base64::decode(text.text.data(), payload_size, bytes,
+                               plan.payload->size() - plan.payload_used, planned.size);
+      failed(e))
     return with_path(e, path);
+  planned.bytes = bytes;
+  plan.payload_used += planned.size;
   const detail::ZfpSpec& spec = raw.zfp.present ? raw.zfp : seg_raw.zfp;
   if (Error e = read_field_header(planned, spec, expected, limits, planned.header); failed(e))
     return e;
@@ -257,11 +267,11 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
                              static_cast<ull>(expected.count), expected.why.c_str(),
                              shape_text(planned.header).c_str()));
   // Before anything is allocated for it: a few bytes must not claim millions of values.
-  if (Error e = zfp::check_stream_size(planned.header, planned.bytes.size()); failed(e))
+  if (Error e = zfp::check_stream_size(planned.header, planned.size); failed(e))
     return with_path(e, path);
   rig.fields[f] = FieldRange{plan.total_values, expected.count};
   rig.info[f].present = true;
-  rig.info[f].compressed_bytes = planned.bytes.size();
+  rig.info[f].compressed_bytes = planned.size;
   rig.info[f].header = planned.header;
   plan.total_values += expected.count;
   plan.fields.push_back(std::move(planned));
@@ -341,7 +351,7 @@ Error decode_planned(const Plan& plan, const DecodeOptions& options, Segment& se
     float* out = seg.arena.data() + offset;
     offset += count;
     if (failed_rig[field.rig]) continue;
-    Error e = zfp::decode_to_float(field.bytes.data(), field.bytes.size(), field.header, out, count);
+    Error e = zfp::decode_to_float(field.bytes, field.size, field.header, out, count);
     if (!failed(e)) continue;
     e = with_path(e, field.path);
     if (!options.partial || !confined_to_rig(e)) return e;
@@ -359,16 +369,31 @@ Error plan_rig_or_record(const RawRig& raw, const RawSegment& seg_raw, const Dec
                          std::vector<RigError>& errors) {
   const size_t fields_before = plan.fields.size();
   const uint64_t values_before = plan.total_values;
+  const size_t payload_before = plan.payload_used;
   plan.rig = seg.rigs.size();
   Error e = plan_rig(raw, seg_raw, options, seg, ids, plan);
   if (!failed(e) || !options.partial || !confined_to_rig(e)) return e;
   plan.fields.erase(plan.fields.begin() + static_cast<std::ptrdiff_t>(fields_before), plan.fields.end());
   plan.total_values = values_before;
+  plan.payload_used = payload_before;
   errors.push_back(RigError{plan.json_index, std::move(e)});
   return {};
 }
 
-Error build_segment(const RawSegment& raw, const DecodeOptions& options, Segment& seg) {
+// Room for every payload this decode will base64-decode (3 bytes per 4 characters at most), so
+// that the payload buffer is sized once and never moves while fields point into it.
+size_t payload_capacity(const RawSegment& raw, const DecodeOptions& options) {
+  size_t bytes = 0;  // at most 3/4 of the input, which Limits bound
+  for (const RawRig& rig : raw.rigs) {
+    if (!options.rigs.selects(rig.id, rig.type)) continue;
+    for (int f = 0; f < kFieldCount; ++f)
+      if ((options.fields >> f & 1u) && rig.fields[f].present) bytes += rig.fields[f].text.size() / 4 * 3;
+  }
+  return bytes;
+}
+
+Error build_segment(const RawSegment& raw, const DecodeOptions& options, ByteBuffer& payload,
+                    Segment& seg) {
   uint64_t frames = 0;
   if (Error e = check_version(raw, options); failed(e)) return e;
   if (Error e = check_header(raw, options.limits, frames); failed(e)) return e;
@@ -379,6 +404,8 @@ Error build_segment(const RawSegment& raw, const DecodeOptions& options, Segment
   seg.rigs.reserve(raw.rigs.size());  // already bounded by Limits::max_rigs
   std::unordered_set<std::string_view> ids;
   Plan plan;
+  payload.resize(payload_capacity(raw, options));
+  plan.payload = &payload;
   std::vector<RigError> errors;
   for (size_t i = 0; i < raw.rigs.size(); ++i) {
     plan.json_index = i;
@@ -452,6 +479,7 @@ static_assert(SegmentDecoder::kInputPadding == simdjson::SIMDJSON_PADDING,
 // The padded input and the parser of one decode: a SegmentDecoder's own, or temporary ones.
 struct SegmentDecoder::Scratch {
   ByteBuffer input;  // the JSON followed by SIMDJSON_PADDING bytes (simdjson reads past the end)
+  ByteBuffer payload;  // the base64-decoded payloads of one decode (build_segment)
   size_t capacity = 0;  // input bytes a host may write (input_buffer), 0 when none was asked for
   od::parser parser;
 
@@ -499,7 +527,7 @@ Result<Segment> decode_padded(SegmentDecoder::Scratch& scratch, simdjson::padded
     return prefer_syntax_error(scratch.parser, input, std::move(e), options.limits);
   }
   Segment seg;
-  if (Error e = build_segment(raw, options, seg); failed(e)) return e;
+  if (Error e = build_segment(raw, options, scratch.payload, seg); failed(e)) return e;
   return seg;
 }
 
