@@ -149,8 +149,8 @@ struct DecodeOptions {
 // SegmentDecoder (same results, same errors).
 Result<Segment> decode_segment(const uint8_t* json, size_t size, const DecodeOptions& options = {});
 
-// Decodes segment after segment, keeping its scratch memory (the padded copy of the input and
-// the JSON parser's buffers, about 7 bytes per input byte) between calls instead of allocating
+// Decodes segment after segment, keeping its scratch memory (the padded input, the JSON
+// parser's buffers and the decoded payloads, about 7.5 bytes per input byte) between calls instead of allocating
 // and faulting it in again each time; only each Segment's arena is new. Scratch is kept for
 // inputs up to kMaxRetainedInputBytes; a larger input gets temporary buffers for that call, so
 // one huge segment does not pin its memory. Not thread-safe: one decoder per thread.

@@ -213,9 +213,10 @@ bool unescaped_contents(std::string_view token, std::string_view& out) {
   size_t end = token.size();
   while (end > 0 && is_json_space(token[end - 1])) --end;
   if (end < 2 || token[0] != '"' || token[end - 1] != '"') return false;
+  // The token runs from the opening quote to the next structural character, so the closing
+  // quote is its last quote and any quote before it is escaped: no backslash, no escape at all.
   const std::string_view inner = token.substr(1, end - 2);
-  if (std::memchr(inner.data(), '\\', inner.size()) || std::memchr(inner.data(), '"', inner.size()))
-    return false;
+  if (std::memchr(inner.data(), '\\', inner.size())) return false;
   out = inner;
   return true;
 }

@@ -171,3 +171,22 @@ test('metrics: a loc-only segment adds like the full one', () => {
   a.destroy();
   b.destroy();
 });
+
+test('input written once into the decoder\'s buffer: reused for small inputs, freed after big ones', () => {
+  const { json } = segment(18);
+  const local = decoder.decode(json);  // sizes the buffer and the parser
+  local.free();
+  const heap = decoder.heapUsed();
+  for (const input of [json, new TextEncoder().encode(json)]) decoder.decode(input).free();
+  assert.equal(decoder.heapUsed(), heap, 'a small input reuses the buffer: nothing new allocated');
+  const big = json.slice(0, -1) + ' '.repeat(5 << 20) + '}';  // above the 4 MiB kept between decodes
+  for (const input of [big, new TextEncoder().encode(big)]) {
+    const segmentBig = decoder.decode(input);
+    assert.equal(segmentBig.rigs.length, JSON.parse(json).rigs.length);
+    segmentBig.free();
+    assert.ok(decoder.heapUsed() < heap + (1 << 20), `a big input's buffer is freed (${decoder.heapUsed()} vs ${heap})`);
+  }
+  const again = decoder.decode(json);
+  assert.ok(again.rigs.length >= 3);
+  again.free();
+});
