@@ -5,7 +5,9 @@
 // bytes (Uint8Array) and as strings; the figures are the median and the best over rounds (on
 // a shared machine the best is the steadier of the two).
 //
-// Usage: node bench/input-copy.mjs --before DIR [SEGMENT_DIR] [--rounds N]
+// Usage: node bench/input-copy.mjs --before DIR [SEGMENT_DIR] [--rounds N] [--fields LIST]
+//   --fields loc,boneRot  decode only these fields in both builds (the before build must know the
+//                         decode option `fields`, or it decodes everything)
 import { readdirSync, readFileSync } from 'node:fs';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -17,7 +19,9 @@ const valueOf = (flag) => (args.includes(flag) ? args[args.indexOf(flag) + 1] : 
 const before = valueOf('--before');
 if (!before) throw new Error('usage: node bench/input-copy.mjs --before DIST_DIR [SEGMENT_DIR] [--rounds N]');
 const rounds = Math.max(1, Number(valueOf('--rounds') || 15));
-const positional = args.filter((arg, i) => !arg.startsWith('--') && !['--before', '--rounds'].includes(args[i - 1]));
+const fields = valueOf('--fields');
+const options = fields ? { fields: fields.split(',') } : undefined;
+const positional = args.filter((arg, i) => !arg.startsWith('--') && !['--before', '--rounds', '--fields'].includes(args[i - 1]));
 const dir = resolve(positional[0] || join(root, 'examples/data/recorded'));
 const files = readdirSync(dir).filter((name) => /^seg-.*\.json$/.test(name)).sort();
 if (!files.length) throw new Error(`no seg-*.json in ${dir} (run tools/make-examples.sh)`);
@@ -32,13 +36,13 @@ async function load(distDir) {
 
 function pass(decoder, inputs) {
   const start = performance.now();
-  for (const input of inputs) decoder.decode(input).free();
+  for (const input of inputs) decoder.decode(input, options).free();
   return performance.now() - start;
 }
 
 const median = (values) => [...values].sort((a, b) => a - b)[values.length >> 1];
 const builds = [['before', await load(before)], ['after', await load(join(root, 'dist'))]];
-console.log(`${files.length} segments, ${(total / 1e6).toFixed(1)} MB of JSON, ${rounds} rounds (ms per pass)`);
+console.log(`${files.length} segments, ${(total / 1e6).toFixed(1)} MB of JSON, ${rounds} rounds (ms per pass)${fields ? `, fields ${fields}` : ''}`);
 for (const simd of [true, false]) {
   const decoders = await Promise.all(builds.map(([, create]) => create({ simd })));
   for (const [kind, inputs] of [['bytes', bytes], ['string', texts]]) {
