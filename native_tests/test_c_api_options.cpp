@@ -175,26 +175,28 @@ TEST_CASE("c_api input buffer: sizes beyond the buffer, no buffer, big inputs", 
   const std::string good = example.json();
   Decoder decoder;
   SegmentHandle segment;
-  CHECK(rs_decode_input(decoder.handle, 0, &segment.handle) == RS_INVALID_ARGUMENT);  // none asked for
+  rs_segment* refused = nullptr;  // the out pointer of calls that must fail (and leave it NULL)
+  CHECK(rs_decode_input(decoder.handle, 0, &refused) == RS_INVALID_ARGUMENT);  // none asked for
   CHECK(rs_last_error_code(decoder.handle) == RS_INVALID_ARGUMENT);
   uint8_t* buffer = rs_decoder_input_buffer(decoder.handle, 16);
   REQUIRE(buffer != nullptr);
-  CHECK(rs_decode_input(decoder.handle, 17, &segment.handle) == RS_INVALID_ARGUMENT);
+  CHECK(rs_decode_input(decoder.handle, 17, &refused) == RS_INVALID_ARGUMENT);
   CHECK(rs_decode_input(decoder.handle, 16, nullptr) == RS_INVALID_ARGUMENT);
   CHECK(rs_decoder_input_buffer(nullptr, 16) == nullptr);
-  CHECK(rs_decode_input(nullptr, 0, &segment.handle) == RS_INVALID_ARGUMENT);
+  CHECK(rs_decode_input(nullptr, 0, &refused) == RS_INVALID_ARGUMENT);
   REQUIRE(decode_in_place(decoder.handle, good, segment) == RS_OK);
-  CHECK(rs_decode_input(decoder.handle, good.size(), &segment.handle) == RS_INVALID_ARGUMENT);  // used up
+  CHECK(rs_decode_input(decoder.handle, good.size(), &refused) == RS_INVALID_ARGUMENT);  // used up
   REQUIRE(rs_decoder_input_buffer(decoder.handle, good.size()) != nullptr);
   REQUIRE(decode(decoder.handle, good, segment) == RS_OK);  // rs_decode takes the buffer back
-  CHECK(rs_decode_input(decoder.handle, good.size(), &segment.handle) == RS_INVALID_ARGUMENT);
+  CHECK(rs_decode_input(decoder.handle, good.size(), &refused) == RS_INVALID_ARGUMENT);
 
   // Above the 4 MiB the decoder keeps: decoded alike, and the buffer is freed.
   std::string big = good;
   big.insert(big.size() - 1, std::string(5u << 20, ' '));
   REQUIRE(decode_in_place(decoder.handle, big, segment) == RS_OK);
   CHECK(rs_segment_rig_count(segment.handle) == 3);
-  CHECK(rs_decode_input(decoder.handle, 0, &segment.handle) == RS_INVALID_ARGUMENT);
+  CHECK(rs_decode_input(decoder.handle, 0, &refused) == RS_INVALID_ARGUMENT);
+  CHECK(refused == nullptr);
   rs_decoder_set_limit(decoder.handle, RS_LIMIT_MAX_INPUT_BYTES, 100);
   CHECK(decode_in_place(decoder.handle, good, segment) == RS_INPUT_TOO_LARGE);
 }
