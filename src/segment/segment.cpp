@@ -3,11 +3,14 @@
 // in docs/format.md.
 #include "rigstream/segment.h"
 
+#include <algorithm>
 #include <cstdarg>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <new>
 #include <unordered_set>
 
 #include "rigstream/base64.h"
@@ -84,14 +87,31 @@ constexpr uint64_t kMaxArenaValues = static_cast<uint64_t>(SIZE_MAX / sizeof(flo
 
 // One field of one rig after its zfp header has been read and matched, ready to decode.
 struct PlannedField {
-  ByteBuffer bytes;
+  const uint8_t* bytes = nullptr;  // the decoded payload, in Plan::payload
+  size_t size = 0;
   zfp::Header header;
   std::string path;
+  size_t rig = 0;         // its rig's index in Segment::rigs
+  size_t json_index = 0;  // its rig's index in the JSON "rigs" array
 };
 
 struct Plan {
   std::vector<PlannedField> fields;
-  uint64_t total_values = 0;
+  // Every decoded payload, one after another: one buffer sized once per decode (and kept by a
+  // SegmentDecoder across decodes) instead of a buffer per field.
+  ByteBuffer* payload = nullptr;
+  size_t payload_used = 0;
+  uint64_t total_values = 0;    // floats of the fields to decode: the arena's size
+  uint64_t checked_values = 0;  // floats of every field of every rig, decoded or not (Limits)
+  size_t rig = 0, json_index = 0;  // the rig being planned: index in Segment::rigs and in JSON
+};
+
+// What a decode asks of one rig: keep it at all, and which fields of it to decode.
+struct RigRequest {
+  bool keep = true;
+  uint32_t fields = kAllFields;
+
+  bool decodes(Field field) const { return keep && (fields & field_bit(field)); }
 };
 
 std::string rig_path(size_t index) { return format("rigs[%zu]", index); }
@@ -187,7 +207,7 @@ Error with_path(Error error, const std::string& path) {
 Error read_field_header(const PlannedField& field, const detail::ZfpSpec& spec,
                         const Expected& expected, const Limits& limits, zfp::Header& header) {
   Result<zfp::Header> read =
-      zfp::read_header(field.bytes.data(), field.bytes.size(), limits.max_values_per_field);
+      zfp::read_header(field.bytes, field.size, limits.max_values_per_field);
   if (read.ok()) {
     header = read.value();
     return {};
@@ -198,25 +218,46 @@ Error read_field_header(const PlannedField& field, const detail::ZfpSpec& spec,
   return {};
 }
 
+// The checks of one field that need only the JSON (limits, presence): they apply whether or
+// not the field is decoded, so a selection never changes which documents are rejected.
+Error check_field_json(Field field, const detail::RawField& text, const std::string& path,
+                       const Expected& expected, const Limits& limits, Plan& plan, bool& empty) {
+  if (Error e = check_limits(expected, path, limits, plan.checked_values); failed(e)) return e;
+  // The base64 text ends before any NUL terminators (base64.h): "\u0000" alone is "".
+  const size_t payload_size =
+      text.present ? base64::size_without_trailing_nuls(text.text.data(), text.text.size()) : 0;
+  empty = payload_size == 0 && expected.count == 0;  // absent (an empty string counts as absent)
+  if (!empty && !text.present) return make_error(ErrorCode::missing_key, path, required_because(field));
+  plan.checked_values += expected.count;
+  return {};
+}
+
 Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, const std::string& base,
-                 const Limits& limits, Rig& rig, Plan& plan) {
+                 const Limits& limits, const RigRequest& request, Rig& rig, Plan& plan) {
   const int f = static_cast<int>(field);
   const detail::RawField& text = raw.fields[f];
   const std::string path =
       base + "." + (text.present ? std::string(text.key) : std::string(field_name(field)));
   const Expected expected = expected_values(field, rig);
-  if (Error e = check_limits(expected, path, limits, plan.total_values); failed(e)) return e;
-  // The base64 text ends before any NUL terminators (base64.h): "\u0000" alone is "".
-  const size_t payload_size =
-      text.present ? base64::size_without_trailing_nuls(text.text.data(), text.text.size()) : 0;
-  const bool empty = payload_size == 0;
-  if (empty && expected.count == 0) return {};  // absent (an empty string counts as absent)
-  if (!text.present) return make_error(ErrorCode::missing_key, path, required_because(field));
+  bool empty = false;
+  if (Error e = check_field_json(field, text, path, expected, limits, plan, empty); failed(e))
+    return e;
+  if (!request.decodes(field)) return {};  // skipped: no base64, no zfp (range stays empty)
+  rig.decoded_fields |= field_bit(field);
+  if (empty) return {};
+  const size_t payload_size = base64::size_without_trailing_nuls(text.text.data(), text.text.size());
 
   PlannedField planned;
   planned.path = path;
-  if (Error e = base64::decode(text.text.data(), payload_size, planned.bytes); failed(e))
+  planned.rig = plan.rig;
+  planned.json_index = plan.json_index;
+  uint8_t* bytes = plan.payload->data() + plan.payload_used;
+  if (Error e = base64::decode(text.text.data(), payload_size, bytes,
+                               plan.payload->size() - plan.payload_used, planned.size);
+      failed(e))
     return with_path(e, path);
+  planned.bytes = bytes;
+  plan.payload_used += planned.size;
   const detail::ZfpSpec& spec = raw.zfp.present ? raw.zfp : seg_raw.zfp;
   if (Error e = read_field_header(planned, spec, expected, limits, planned.header); failed(e))
     return e;
@@ -226,20 +267,20 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
                              static_cast<ull>(expected.count), expected.why.c_str(),
                              shape_text(planned.header).c_str()));
   // Before anything is allocated for it: a few bytes must not claim millions of values.
-  if (Error e = zfp::check_stream_size(planned.header, planned.bytes.size()); failed(e))
+  if (Error e = zfp::check_stream_size(planned.header, planned.size); failed(e))
     return with_path(e, path);
   rig.fields[f] = FieldRange{plan.total_values, expected.count};
   rig.info[f].present = true;
-  rig.info[f].compressed_bytes = planned.bytes.size();
+  rig.info[f].compressed_bytes = planned.size;
   rig.info[f].header = planned.header;
   plan.total_values += expected.count;
   plan.fields.push_back(std::move(planned));
   return {};
 }
 
-Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, size_t index, const Limits& limits,
+Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, const DecodeOptions& options,
                Segment& seg, std::unordered_set<std::string_view>& ids, Plan& plan) {
-  const std::string path = rig_path(index);
+  const std::string path = rig_path(plan.json_index);
   if (!raw.has_id) return make_error(ErrorCode::missing_key, path + ".id", "is required");
   if (!ids.insert(raw.id).second)
     return make_error(ErrorCode::bad_value, path + ".id",
@@ -252,29 +293,107 @@ Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, size_t index, const
   RIGSTREAM_RIG_NUMS(RIGSTREAM_X_NUM)
 #undef RIGSTREAM_X_NUM
   if (Error e = check_rig_range(raw, path, seg, rig); failed(e)) return e;
+  const RigRequest request{options.rigs.selects(raw.id, raw.type), options.fields};
   for (int f = 0; f < kFieldCount; ++f)
-    if (Error e = plan_field(static_cast<Field>(f), raw, seg_raw, path, limits, rig, plan);
+    if (Error e = plan_field(static_cast<Field>(f), raw, seg_raw, path, options.limits, request,
+                             rig, plan);
         failed(e))
       return e;
-  seg.rigs.push_back(std::move(rig));
+  if (request.keep) seg.rigs.push_back(std::move(rig));
   return {};
 }
 
-Error decode_planned(const Plan& plan, Segment& seg) {
+// Errors a partial decode confines to one rig: that rig's own data is bad. Limits and memory
+// guard the whole decode, so they still end it.
+bool confined_to_rig(const Error& e) {
+  return e.code != ErrorCode::limit_exceeded && e.code != ErrorCode::out_of_memory;
+}
+
+// A rig error of a partial decode, with its rig's JSON index to sort by.
+struct RigError {
+  size_t json_index;
+  Error error;
+};
+
+// Moves the rigs kept out of `failed` (indices into seg.rigs, one flag each) down over the
+// failed ones, compacting the arena so that the ranges still tile it in rig order.
+void drop_rigs(const std::vector<bool>& failed_rig, Segment& seg) {
+  std::vector<Rig> kept;
+  kept.reserve(seg.rigs.size());
+  uint64_t next = 0;
+  for (size_t i = 0; i < seg.rigs.size(); ++i) {
+    if (failed_rig[i]) continue;
+    Rig& rig = seg.rigs[i];
+    for (FieldRange& range : rig.fields) {
+      if (range.count == 0) continue;
+      if (range.offset != next)
+        std::memmove(seg.arena.data() + next, seg.arena.data() + range.offset,
+                     static_cast<size_t>(range.count) * sizeof(float));
+      range.offset = next;
+      next += range.count;
+    }
+    kept.push_back(std::move(rig));
+  }
+  seg.rigs = std::move(kept);
+  seg.arena.resize(static_cast<size_t>(next));
+}
+
+// Decodes every planned stream into the arena. Strict: the first error ends it. Partial: a
+// failing stream drops its rig (recorded in `errors`) and the others go on.
+Error decode_planned(const Plan& plan, const DecodeOptions& options, Segment& seg,
+                     std::vector<RigError>& errors) {
   seg.arena.resize(static_cast<size_t>(plan.total_values));  // <= kMaxArenaValues
+  std::vector<bool> failed_rig(seg.rigs.size(), false);
+  bool any_failed = false;
   uint64_t offset = 0;
   for (const PlannedField& field : plan.fields) {
     const uint64_t count = field.header.value_count();
-    if (Error e = zfp::decode_to_float(field.bytes.data(), field.bytes.size(), field.header,
-                                       seg.arena.data() + offset, count);
-        failed(e))
-      return with_path(e, field.path);
+    float* out = seg.arena.data() + offset;
     offset += count;
+    if (failed_rig[field.rig]) continue;
+    Error e = zfp::decode_to_float(field.bytes, field.size, field.header, out, count);
+    if (!failed(e)) continue;
+    e = with_path(e, field.path);
+    if (!options.partial || !confined_to_rig(e)) return e;
+    failed_rig[field.rig] = any_failed = true;
+    errors.push_back(RigError{field.json_index, std::move(e)});
   }
+  if (any_failed) drop_rigs(failed_rig, seg);
   return {};
 }
 
-Error build_segment(const RawSegment& raw, const DecodeOptions& options, Segment& seg) {
+// Plans one rig; in a partial decode a rig error undoes what the rig added to the plan and is
+// recorded instead of returned.
+Error plan_rig_or_record(const RawRig& raw, const RawSegment& seg_raw, const DecodeOptions& options,
+                         Segment& seg, std::unordered_set<std::string_view>& ids, Plan& plan,
+                         std::vector<RigError>& errors) {
+  const size_t fields_before = plan.fields.size();
+  const uint64_t values_before = plan.total_values;
+  const size_t payload_before = plan.payload_used;
+  plan.rig = seg.rigs.size();
+  Error e = plan_rig(raw, seg_raw, options, seg, ids, plan);
+  if (!failed(e) || !options.partial || !confined_to_rig(e)) return e;
+  plan.fields.erase(plan.fields.begin() + static_cast<std::ptrdiff_t>(fields_before), plan.fields.end());
+  plan.total_values = values_before;
+  plan.payload_used = payload_before;
+  errors.push_back(RigError{plan.json_index, std::move(e)});
+  return {};
+}
+
+// Room for every payload this decode will base64-decode (3 bytes per 4 characters at most), so
+// that the payload buffer is sized once and never moves while fields point into it.
+size_t payload_capacity(const RawSegment& raw, const DecodeOptions& options) {
+  size_t bytes = 0;  // at most 3/4 of the input, which Limits bound
+  for (const RawRig& rig : raw.rigs) {
+    if (!options.rigs.selects(rig.id, rig.type)) continue;
+    for (int f = 0; f < kFieldCount; ++f)
+      if ((options.fields >> f & 1u) && rig.fields[f].present) bytes += rig.fields[f].text.size() / 4 * 3;
+  }
+  return bytes;
+}
+
+Error build_segment(const RawSegment& raw, const DecodeOptions& options, ByteBuffer& payload,
+                    Segment& seg) {
   uint64_t frames = 0;
   if (Error e = check_version(raw, options); failed(e)) return e;
   if (Error e = check_header(raw, options.limits, frames); failed(e)) return e;
@@ -285,10 +404,20 @@ Error build_segment(const RawSegment& raw, const DecodeOptions& options, Segment
   seg.rigs.reserve(raw.rigs.size());  // already bounded by Limits::max_rigs
   std::unordered_set<std::string_view> ids;
   Plan plan;
-  for (size_t i = 0; i < raw.rigs.size(); ++i)
-    if (Error e = plan_rig(raw.rigs[i], raw, i, options.limits, seg, ids, plan); failed(e))
+  payload.resize(payload_capacity(raw, options));
+  plan.payload = &payload;
+  std::vector<RigError> errors;
+  for (size_t i = 0; i < raw.rigs.size(); ++i) {
+    plan.json_index = i;
+    if (Error e = plan_rig_or_record(raw.rigs[i], raw, options, seg, ids, plan, errors); failed(e))
       return e;
-  return decode_planned(plan, seg);
+  }
+  if (Error e = decode_planned(plan, options, seg, errors); failed(e)) return e;
+  std::stable_sort(errors.begin(), errors.end(),
+                   [](const RigError& a, const RigError& b) { return a.json_index < b.json_index; });
+  seg.errors.reserve(errors.size());
+  for (RigError& e : errors) seg.errors.push_back(std::move(e.error));
+  return {};
 }
 
 // Appends where the parser stood ("at byte 120") to a json_syntax error.
@@ -325,6 +454,15 @@ Error iterate_error(simdjson::error_code code) {
 
 }  // namespace
 
+bool RigSelection::selects(std::string_view id, std::string_view type) const {
+  if (all()) return true;
+  for (const std::string& wanted : ids)
+    if (id == wanted) return true;
+  for (const std::string& wanted : types)
+    if (type == wanted) return true;
+  return false;
+}
+
 const char* field_name(Field field) noexcept {
   switch (field) {
 #define RIGSTREAM_X_NAME(index, name, upper) \
@@ -335,26 +473,52 @@ const char* field_name(Field field) noexcept {
   return "unknown";
 }
 
-// The padded input copy and the parser of one decode: a SegmentDecoder's own, or temporary ones.
+static_assert(SegmentDecoder::kInputPadding == simdjson::SIMDJSON_PADDING,
+              "kInputPadding is the JSON parser's padding");
+
+// The padded input and the parser of one decode: a SegmentDecoder's own, or temporary ones.
 struct SegmentDecoder::Scratch {
   ByteBuffer input;  // the JSON followed by SIMDJSON_PADDING bytes (simdjson reads past the end)
+  ByteBuffer payload;  // the base64-decoded payloads of one decode (build_segment)
+  size_t capacity = 0;  // input bytes a host may write (input_buffer), 0 when none was asked for
   od::parser parser;
+
+  // Sizes `input` for `capacity` bytes of JSON and the padding; false when out of memory.
+  bool reserve(size_t capacity_bytes) {
+#if defined(__cpp_exceptions)
+    try {
+      input.resize(capacity_bytes + simdjson::SIMDJSON_PADDING);
+    } catch (const std::bad_alloc&) {
+      return false;
+    }
+#else
+    input.resize(capacity_bytes + simdjson::SIMDJSON_PADDING);
+#endif
+    capacity = capacity_bytes;
+    return true;
+  }
+
+  // The first `size` bytes of `input`, already written, as a view simdjson may read
+  // SIMDJSON_PADDING past (the padding is zeroed here: whatever a host left there is not JSON).
+  simdjson::padded_string_view in_place(size_t size) {
+    std::memset(input.data() + size, 0, simdjson::SIMDJSON_PADDING);
+    return simdjson::padded_string_view(reinterpret_cast<const char*>(input.data()), size,
+                                        size + simdjson::SIMDJSON_PADDING);
+  }
 
   // Copies `json` into `input` and returns a view simdjson may read SIMDJSON_PADDING past.
   simdjson::padded_string_view pad(const uint8_t* json, size_t size) {
     input.resize(size + simdjson::SIMDJSON_PADDING);
+    capacity = 0;
     if (size != 0) std::memcpy(input.data(), json, size);
-    std::memset(input.data() + size, 0, simdjson::SIMDJSON_PADDING);
-    return simdjson::padded_string_view(reinterpret_cast<const char*>(input.data()), size,
-                                        input.size());
+    return in_place(size);
   }
 };
 
 namespace {
 
-Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* json, size_t size,
-                            const DecodeOptions& options) {
-  const simdjson::padded_string_view input = scratch.pad(json, size);
+Result<Segment> decode_padded(SegmentDecoder::Scratch& scratch, simdjson::padded_string_view input,
+                              const DecodeOptions& options) {
   od::document doc;
   if (auto code = scratch.parser.iterate(input).get(doc)) return iterate_error(code);
   RawSegment raw;
@@ -363,8 +527,13 @@ Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* jso
     return prefer_syntax_error(scratch.parser, input, std::move(e), options.limits);
   }
   Segment seg;
-  if (Error e = build_segment(raw, options, seg); failed(e)) return e;
+  if (Error e = build_segment(raw, options, scratch.payload, seg); failed(e)) return e;
   return seg;
+}
+
+Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* json, size_t size,
+                            const DecodeOptions& options) {
+  return decode_padded(scratch, scratch.pad(json, size), options);
 }
 
 Error check_input(const uint8_t* json, size_t size, const Limits& limits) {
@@ -392,6 +561,28 @@ SegmentDecoder::SegmentDecoder(SegmentDecoder&&) noexcept = default;
 SegmentDecoder& SegmentDecoder::operator=(SegmentDecoder&&) noexcept = default;
 
 void SegmentDecoder::release_memory() noexcept { scratch_.reset(); }
+
+uint8_t* SegmentDecoder::input_buffer(size_t capacity) {
+  if (capacity > SIZE_MAX - simdjson::SIMDJSON_PADDING) return nullptr;
+  if (!scratch_) scratch_ = std::unique_ptr<Scratch>(new (std::nothrow) Scratch());
+  if (!scratch_ || !scratch_->reserve(capacity)) return nullptr;
+  return scratch_->input.data();
+}
+
+Result<Segment> SegmentDecoder::decode_in_place(size_t size) {
+  if (!scratch_ || size > scratch_->capacity)
+    return make_error(ErrorCode::invalid_argument, "",
+                      format("decode_in_place of %zu bytes, more than the input buffer holds", size));
+  Scratch& scratch = *scratch_;
+  scratch.capacity = 0;  // one decode per buffer: its bytes are not the input any more
+  const bool oversized = scratch.input.size() > kMaxRetainedInputBytes + simdjson::SIMDJSON_PADDING;
+  Result<Segment> result = [&]() -> Result<Segment> {
+    if (Error e = check_input(scratch.input.data(), size, options_.limits); failed(e)) return e;
+    return decode_padded(scratch, scratch.in_place(size), options_);
+  }();
+  if (oversized) release_memory();  // as decode() does with temporary buffers
+  return result;
+}
 
 Result<Segment> SegmentDecoder::decode(const uint8_t* json, size_t size) {
   if (Error e = check_input(json, size, options_.limits); failed(e)) return e;
