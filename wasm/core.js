@@ -540,7 +540,8 @@ function segmentErrors(core, pointer) {
     const code = core.codeName(x.rs_segment_error_code(pointer, i));
     const path = core.string(x.rs_segment_error_path(pointer, i, core.scratch + 4));
     const message = core.string(x.rs_segment_error_message(pointer, i, core.scratch + 4));
-    errors.push(Object.freeze({ code, path, message }));
+    const id = core.string(x.rs_segment_error_rig(pointer, i, core.scratch + 4));
+    errors.push(Object.freeze({ id: id === '' ? null : id, code, path, message }));
   }
   return errors;
 }

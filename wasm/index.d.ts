@@ -134,6 +134,8 @@ export interface RigArrays extends RigInfo, RigFields {
 
 /** A rig a partial decode left out: the error of its first bad key. */
 export interface RigError {
+  /** The id of the rig left out, as the JSON gave it (null when it had none). */
+  readonly id: string | null;
   /** The error code's name ("ZFP_TRUNCATED"). */
   readonly code: RigErrorCode;
   /** The JSON path, naming the rig ("rigs[1].boneRot"). */

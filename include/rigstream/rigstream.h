@@ -222,6 +222,9 @@ size_t rs_segment_error_count(const rs_segment* segment);
 int32_t rs_segment_error_code(const rs_segment* segment, size_t error);
 const char* rs_segment_error_path(const rs_segment* segment, size_t error, size_t* length);
 const char* rs_segment_error_message(const rs_segment* segment, size_t error, size_t* length);
+/* The id of that error's rig as the JSON gave it ("" when it had none, and for a bad handle or
+ * index), as pointer + *length. */
+const char* rs_segment_error_rig(const rs_segment* segment, size_t error, size_t* length);
 
 /* One of a rig's RS_STRING_* strings (pointer + *length); "" for a bad handle, index or kind. */
 const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, size_t* length);

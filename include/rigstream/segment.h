@@ -113,6 +113,9 @@ struct Segment {
   // Partial decodes only (DecodeOptions::partial): one error per rig left out, in rig order,
   // its path naming the rig ("rigs[1].boneRot"). Always empty after a strict decode.
   std::vector<Error> errors;
+  // The id of each errors[i]'s rig as the JSON gave it ("" when it had none), so a player can
+  // say which rig is missing.
+  std::vector<std::string> error_rig_ids;
 
   const float* data(const FieldRange& r) const { return arena.data() + r.offset; }
 };

@@ -552,6 +552,11 @@ const char* rs_segment_error_message(const rs_segment* segment, size_t error, si
   return e ? string_out(e->message, length) : empty_string(length);
 }
 
+const char* rs_segment_error_rig(const rs_segment* segment, size_t error, size_t* length) {
+  if (!segment_error_at(segment, error)) return empty_string(length);
+  return string_out(segment->segment.error_rig_ids[error], length);
+}
+
 const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, size_t* length) {
   const rigstream::Rig* r = rig_at(segment, rig);
   if (!r) return empty_string(length);

@@ -416,7 +416,12 @@ Error build_segment(const RawSegment& raw, const DecodeOptions& options, ByteBuf
   std::stable_sort(errors.begin(), errors.end(),
                    [](const RigError& a, const RigError& b) { return a.json_index < b.json_index; });
   seg.errors.reserve(errors.size());
-  for (RigError& e : errors) seg.errors.push_back(std::move(e.error));
+  seg.error_rig_ids.reserve(errors.size());
+  for (RigError& e : errors) {
+    const RawRig& rig = raw.rigs[e.json_index];
+    seg.error_rig_ids.emplace_back(rig.has_id ? rig.id : std::string_view());
+    seg.errors.push_back(std::move(e.error));
+  }
   return {};
 }
 

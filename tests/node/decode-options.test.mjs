@@ -124,7 +124,7 @@ test('partial: a corrupt rig stream drops that rig only, the others bit-identica
   kept.rigs.forEach((rig, i) => {
     for (const field of FIELDS) sameBits(rig[field], reference.rigs[i][field], `${rig.id}.${field}`);
   });
-  assert.deepEqual(kept.errors, [{ code: strictError.code, path: 'rigs[1].loc', message: strictError.detail }]);
+  assert.deepEqual(kept.errors, [{ id: doc.rigs[1].id, code: strictError.code, path: 'rigs[1].loc', message: strictError.detail }]);
   assert.ok(Object.isFrozen(kept.errors));
   assert.deepEqual(kept.toArrays().errors, kept.errors);
   assert.deepEqual(reference.errors, []);

@@ -189,7 +189,7 @@ test('a segment with a broken rig keeps its other rigs and reports the rig once'
   net = fakeFetch(new Map([['/live/manifest.json', manifestText([['seg-0.json', 0, 29]], { type: 'recorded', endList: true })]]));
   const loader = fakeLoader();
   loader.segments.set('/live/seg-0.json', () => ballSegment(0, 29, ['a', 'b'], {
-    rigErrors: [{ id: 'c', path: 'rigs[2].boneRot', code: 'ZFP_TRUNCATED', message: 'rigs[2].boneRot: truncated zfp stream' }] }));
+    errors: [{ id: 'c', path: 'rigs[2].boneRot', code: 'ZFP_TRUNCATED', message: 'rigs[2].boneRot: truncated zfp stream' }] }));
   const t = timeline(loader);
   const rigErrors = collect(t, 'rigerror');
   const segmentErrors = collect(t, 'segmenterror');
@@ -228,7 +228,7 @@ test('a segment with thousands of broken rigs reports 64 of them and a summary',
   net = fakeFetch(new Map([['/live/manifest.json', manifestText([['seg-0.json', 0, 29]], { type: 'recorded', endList: true })]]));
   const loader = fakeLoader();
   const broken = Array.from({ length: 5000 }, (_, i) => ({ id: `r${i}`, path: `rigs[${i + 1}]`, code: 'BASE64_INVALID', message: 'bad' }));
-  loader.segments.set('/live/seg-0.json', () => ballSegment(0, 29, ['a'], { rigErrors: [...broken, null, 7] }));
+  loader.segments.set('/live/seg-0.json', () => ballSegment(0, 29, ['a'], { errors: [...broken, null, 7] }));
   const t = timeline(loader);
   const rigErrors = collect(t, 'rigerror');
   await t.open(MANIFEST);

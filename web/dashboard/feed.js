@@ -31,13 +31,15 @@ export class MatchFeed extends EventTarget {
   /**
    * @param decoder a rigstream Decoder (createDecoder()) of the main thread: the metrics live in
    *   its WASM instance and read each decoded segment in place
-   * @param options {metrics: createMetrics() options, decode: options passed to decoder.decode(),
+   * @param options {metrics: createMetrics() options, decode: decoder.decode() options (default
+   *   { fields: ['loc'], partial: true }: positions are all a dashboard reads, and one corrupt rig
+   *   stream loses that rig for that segment only),
    *   concurrency, maxSegments, stalledSeconds, liveRetries, retryDelay, pollSeconds, fetch}
    */
   constructor(decoder, options = {}) {
     super();
     this.decoder = decoder;
-    this.options = { ...DEFAULTS, ...options };
+    this.options = { ...DEFAULTS, ...options, decode: options.decode ?? { fields: ['loc'], partial: true } };
     this.metrics = decoder.createMetrics(this.options.metrics ?? {});
     this.url = null;
     this.fps = 30;
@@ -264,6 +266,9 @@ export class MatchFeed extends EventTarget {
     } catch (error) {
       this._report(error, url);
       return false;
+    }
+    for (const e of segment.errors ?? []) {   // a partial decode left these rigs out: a gap for them
+      this._report(new Error(`${url.split('/').pop()}: rig ${e.id ?? e.path} left out: ${e.message} [${e.code}]`), url);
     }
     try {
       if (this.segments.length && segment.endFrame <= this.endFrame) return false;  // overlap: nothing new

@@ -1,6 +1,6 @@
 // Types of rigstream/dashboard (web/dashboard/dashboard.js): the live-game dashboard component.
 // docs/dashboard.md describes the page, the figures and how to embed it.
-import type { Decoder, MotionMetricsOptions } from 'rigstream';
+import type { Decoder, DecodeOptions, MotionMetricsOptions } from 'rigstream';
 
 export interface RigDashboardOptions {
   /** A main-thread decoder (createDecoder()); default: one of its own. */
@@ -15,6 +15,9 @@ export interface RigDashboardOptions {
   viewerUrl?: string | null;
   /** Options of the motion metrics (default: 2 m heatmap cells bounded to the pitch + 10 m). */
   metrics?: MotionMetricsOptions;
+  /** decoder.decode() options (default { fields: ['loc'], partial: true }: positions only, and a
+   *  corrupt rig stream loses that rig for that segment only). */
+  decode?: DecodeOptions;
   /** Start playing once loaded (default true). */
   autoplay?: boolean;
   /** Live: seconds behind the live edge (default the manifest's targetLatency, else 3 segments). */

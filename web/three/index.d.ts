@@ -44,6 +44,9 @@ export interface RigLoaderOptions {
   workers?: number;
   /** The decoder's resource caps; maxInputBytes also caps fetched bodies. */
   limits?: DecoderLimits;
+  /** Keep the rigs that decode and list the others in the result's `errors` (default true); false:
+   *  one bad rig fails the whole segment. */
+  partial?: boolean;
   /** Where the loader's own decoder finds its .wasm / the module bytes / its worker script. */
   wasmUrl?: string | URL;
   wasmBinary?: Bytes;

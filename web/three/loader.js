@@ -12,13 +12,17 @@ export class RigLoader extends THREE.Loader {
   /** @param manager THREE.LoadingManager
    *  @param options { decoder: a decoder to use (see setDecoder), worker: boolean (default true:
    *    the package's worker pool, else a decoder on this thread), workers: pool size (default 1),
-   *    limits: rigstream DecoderLimits (maxInputBytes also caps fetches), wasmUrl, wasmBinary,
+   *    limits: rigstream DecoderLimits (maxInputBytes also caps fetches), partial (default true:
+   *    keep the rigs that decode, list the others in the result's `errors`), wasmUrl, wasmBinary,
    *    workerUrl: where the package's own decoder finds its files (docs/npm.md, "Bundlers") } */
   constructor(manager, options = {}) {
     super(manager);
     this.limits = checkedLimits(options.limits);
     this.maxSegmentBytes = this.limits.maxInputBytes ?? DEFAULT_LIMITS.maxInputBytes;
     this.useWorker = options.worker !== false && typeof Worker !== 'undefined';
+    // Partial decodes by default: one corrupt rig stream loses that rig for that segment only,
+    // listed in the result's `errors`, instead of every rig of the segment.
+    this.partial = options.partial !== false;
     this.decoderOptions = {
       limits: this.limits, wasmUrl: options.wasmUrl, wasmBinary: options.wasmBinary,
       workerUrl: options.workerUrl, workers: options.workers ?? 1,
@@ -81,7 +85,7 @@ export class RigLoader extends THREE.Loader {
     if (!(bytes instanceof Uint8Array)) throw new TypeError('RigLoader: parse() takes an ArrayBuffer, a Uint8Array or a string');
     const decoder = await this._getDecoder();
     try {
-      const result = decoder.decode(bytes, { transfer: true });
+      const result = decoder.decode(bytes, { transfer: true, partial: this.partial });
       if (result && typeof result.then === 'function') return await result;
       try {
         return result.toArrays();

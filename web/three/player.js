@@ -382,7 +382,7 @@ function checkSomethingDecoded(timeline, url) {
 // The RigLoader options among a player's options.
 function loaderOptions(options) {
   const out = {};
-  for (const key of ['decoder', 'worker', 'workers', 'limits', 'wasmUrl', 'wasmBinary', 'workerUrl']) {
+  for (const key of ['decoder', 'worker', 'workers', 'limits', 'partial', 'wasmUrl', 'wasmBinary', 'workerUrl']) {
     if (options[key] !== undefined) out[key] = options[key];
   }
   return out;

@@ -312,20 +312,21 @@ export class SegmentTimeline extends EventTarget {
     this.dispatchEvent(new Event('buffered'));
   }
 
-  // A segment decoded in part (the decoder's partial mode) lists its broken rigs in
-  // `rigErrors`: one 'rigerror' event each, once per segment URL (not again after an eviction).
+  // A segment decoded in part (the decoder's partial mode, the loader's default) lists its broken
+  // rigs in `errors` ({id, code, path, message}): one 'rigerror' event each, once per segment URL
+  // (not again after an eviction).
   // The segment's other rigs play.
   _reportRigErrors(entry, segment) {
-    if (entry.rigErrorsReported || !Array.isArray(segment.rigErrors)) return;
+    if (entry.rigErrorsReported || !Array.isArray(segment.errors) || !segment.errors.length) return;
     entry.rigErrorsReported = true;
     const where = { url: entry.url, startFrame: entry.startFrame, endFrame: entry.endFrame };
-    for (const problem of segment.rigErrors.slice(0, MAX_RIG_ERRORS_REPORTED)) {
+    for (const problem of segment.errors.slice(0, MAX_RIG_ERRORS_REPORTED)) {
       const p = problem && typeof problem === 'object' ? problem : {};
       const detail = { ...where, id: p.id === undefined || p.id === null ? null : String(p.id),
         path: String(p.path ?? ''), code: String(p.code ?? 'INTERNAL'), message: String(p.message ?? problem) };
       this.dispatchEvent(new CustomEvent('rigerror', { detail }));
     }
-    const more = segment.rigErrors.length - MAX_RIG_ERRORS_REPORTED;
+    const more = segment.errors.length - MAX_RIG_ERRORS_REPORTED;
     if (more > 0) {
       this.dispatchEvent(new CustomEvent('rigerror', { detail: { ...where, id: null, path: '', code: 'TOO_MANY_ERRORS',
         message: `${more} more broken rigs in this segment not listed` } }));

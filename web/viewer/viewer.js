@@ -148,7 +148,7 @@ player.addEventListener('manifesterror', (e) => showError(`manifest: ${e.detail.
 // A rig the decoder could not read in one segment (partial decoding): the segment's other rigs play.
 player.addEventListener('rigerror', (e) => {
   const d = e.detail;
-  showError(describe({ url: d.url, message: `rig ${d.id ?? '?'} not shown in frames ${d.startFrame}-${d.endFrame}: ${d.message}`, code: d.code }));
+  showError(describe({ url: d.url, message: `rig ${d.id ?? '?'} not shown in frames ${d.startFrame}-${d.endFrame}: ${d.path ? `${d.path}: ` : ''}${d.message}`, code: d.code }));
 });
 player.addEventListener('restart', (e) => showError(`live stream restarted (${e.detail.reason}): following the new one`, 'manifest'));
 player.addEventListener('riglimit', (e) => showError(`more than ${e.detail.limit} rigs: the others are not drawn`, 'other'));
