@@ -1,6 +1,7 @@
-// A manifest whose second segment is missing (HTTP 404) and third is corrupt (truncated zfp
-// stream): the error banner names both, the gap shows no rigs (no stale pose), and playback
-// continues with the remaining segments, whose joints still match forward kinematics.
+// A manifest whose second segment is missing (HTTP 404) and third has a corrupt rig (truncated
+// zfp stream): the error banner names both, the gap shows no rigs and the corrupt segment only
+// its good rig (partial decoding, the player's default; no stale pose), and playback continues
+// with the remaining segments, whose joints still match forward kinematics.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
@@ -24,6 +25,7 @@ before(async () => {
   const seg = JSON.parse(fs.readFileSync(files[2], 'utf8'));
   seg.rigs[0].boneRot = seg.rigs[0].boneRot.slice(0, 24); // corrupt: truncated zfp stream
   fs.writeFileSync(files[2], JSON.stringify(seg));
+  fs.writeFileSync(path.join(dir, 'cut.json'), fs.readFileSync(files[0], 'utf8').slice(0, 300));  // not JSON any more
   // What the native decoder says about it: the viewer must name the same JSON path.
   const native = spawnSync(cli, ['dump', files[2]], { encoding: 'utf8' });
   assert.equal(native.status, 1);
@@ -50,9 +52,9 @@ test('missing and corrupt segments show in the error banner with their cause', a
   assert.equal(await page.locator('#errors li').count(), 2);
 });
 
-test('frames of the failed segments show no rigs', async () => {
+test('frames of the missing segment show no rigs, those of the corrupt one only its good rig', async () => {
   assert.deepEqual((await stateAt(page, 15)).rigs, []);
-  assert.deepEqual((await stateAt(page, 25)).rigs, []);
+  assert.deepEqual((await stateAt(page, 25)).rigs.map((r) => r.id), ['ball'], 'rig A (corrupt) is not drawn, the ball is');
   assert.equal((await stateAt(page, 5)).rigs.length, 2);
 });
 
@@ -71,14 +73,19 @@ test('playback runs through the gap and plays the last segment correctly', async
   assert.equal((await page.evaluate(() => window.rigstreamViewer.errors())).length, 2, 'no new errors');
 });
 
-test('a bad single segment URL rejects ready and shows the banner', async () => {
+test('a single segment with a corrupt rig plays the rest and names the rig; one that is not JSON rejects ready', async () => {
   const p = await browser.newPage();
-  await p.goto(`${srv.base}/?src=${encodeURIComponent('/examples/data/broken/seg-2.json')}`);
-  const result = await p.evaluate(() => window.rigstreamViewer.ready.then(() => 'resolved', (e) => e.code));
-  assert.match(result, /^[A-Z0-9_]+$/);
-  assert.notEqual(result, 'resolved');
-  assert.ok((await p.locator('#errors li').first().textContent()).includes(corruptPath));
+  await p.goto(`${srv.base}/?src=${encodeURIComponent('/examples/data/broken/seg-2.json')}&autoplay=0`);
+  assert.equal(await p.evaluate(() => window.rigstreamViewer.ready.then(() => 'resolved', (e) => e.code)), 'resolved');
+  assert.deepEqual((await p.evaluate(() => window.rigstreamViewer.state())).rigs.map((r) => r.id), ['ball']);
+  assert.match(await p.locator('#errors li').first().textContent(), new RegExp(`rig A not shown in frames 20-29: ${corruptPath.replace(/[[\].]/g, '\\$&')}: `));
   await p.close();
+  const q = await browser.newPage();
+  await q.goto(`${srv.base}/?src=${encodeURIComponent('/examples/data/broken/cut.json')}`);
+  const result = await q.evaluate(() => window.rigstreamViewer.ready.then(() => 'resolved', (e) => e.code));
+  assert.match(result, /^JSON_[A-Z_]+$/);
+  assert.ok((await q.locator('#errors li').first().textContent()).includes('cut.json'));
+  await q.close();
 });
 
 test('a manifest of another version rejects ready with the field named', async () => {
