@@ -7,22 +7,19 @@
 #include <vector>
 
 #include "rigstream/segment.h"
+#include "support/decode_exact.h"
 #include "support/segment_builder.h"
 
 using rigstream::DecodeOptions;
 using rigstream::ErrorCode;
 using rigstream::Field;
 using rigstream::Segment;
+using segtest::decode;
 using segtest::quoted;
 using segtest::to_base64;
 
 namespace {
 
-// Decodes from a heap buffer of exactly the text's size, so a read past the end is an ASan error.
-rigstream::Result<Segment> decode(const std::string& text, const DecodeOptions& options = {}) {
-  std::vector<uint8_t> exact(text.begin(), text.end());
-  return rigstream::decode_segment(exact.data(), exact.size(), options);
-}
 
 rigstream::Error decode_error(const std::string& text, const DecodeOptions& options = {}) {
   return decode(text, options).error();

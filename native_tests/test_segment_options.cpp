@@ -9,6 +9,7 @@
 #include "rigstream/metrics.h"
 #include "rigstream/segment.h"
 #include "support/same_segment.h"
+#include "support/decode_exact.h"
 #include "support/segment_builder.h"
 
 using rigstream::DecodeOptions;
@@ -17,15 +18,12 @@ using rigstream::Field;
 using rigstream::field_bit;
 using rigstream::Rig;
 using rigstream::Segment;
+using segtest::decode;
 using segtest::quoted;
 using segtest::to_base64;
 
 namespace {
 
-rigstream::Result<Segment> decode(const std::string& text, const DecodeOptions& options = {}) {
-  std::vector<uint8_t> exact(text.begin(), text.end());
-  return rigstream::decode_segment(exact.data(), exact.size(), options);
-}
 
 DecodeOptions with_fields(uint32_t mask) {
   DecodeOptions options;
