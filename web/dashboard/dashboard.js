@@ -51,7 +51,8 @@ export class RigDashboard extends EventTarget {
     this._setStatus('loading…');
     const decoder = this.options.decoder ?? (this._ownDecoder ??= await createDecoder());
     const feed = new MatchFeed(decoder, { metrics: this.options.metrics ?? this._defaultMetricsOptions(), decode: this.options.decode,
-      ...(this.options.stalledSeconds ? { stalledSeconds: this.options.stalledSeconds } : {}) });
+      ...(this.options.stalledSeconds ? { stalledSeconds: this.options.stalledSeconds } : {}),
+      targetLatency: this.options.targetLatency });
     this.feed = feed;
     feed.addEventListener('error', (e) => this._error(e.detail.error));
     feed.addEventListener('segment', () => this._onSegment());
@@ -264,11 +265,7 @@ export class RigDashboard extends EventTarget {
   }
 
   _targetLatency() {
-    const feed = this.feed;
-    if (this.options.targetLatency) return this.options.targetLatency;
-    if (feed.targetLatency) return feed.targetLatency;
-    const last = feed.segments[feed.segments.length - 1];
-    return Math.max(1, 3 * (last ? (last.endFrame - last.startFrame + 1) / feed.fps : 1));
+    return this.feed.liveTargetLatency();
   }
 
   // The newest frame there is, extrapolated by at most one segment since the last one arrived.

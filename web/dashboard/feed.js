@@ -12,6 +12,7 @@
 // 'restart' (a live stream started again at lower frames: everything was reset), 'stalled'.
 import { parseManifest, sniffManifest, newestFrame, restartReason } from '../three/manifest.js';
 import { fetchBytes } from '../three/fetch.js';
+import { defaultTargetLatency, liveRetryDelays } from '../three/live.js';
 
 /** The per-rig figures kept after every segment (names as in the metrics JSON, plus the sum of
  *  the run and sprint bands, the "high-speed distance" of physical reports). */
@@ -23,8 +24,7 @@ const DEFAULTS = {
   concurrency: 3,          // segment fetches in flight
   maxSegments: 6 * 3600,   // segments kept (6 hours of 1 s segments); older ones are dropped
   stalledSeconds: 10,      // a live manifest without a new segment for this long is 'stalled'
-  liveRetries: 3,          // fetch attempts of a listed live segment before it is skipped
-  retryDelay: 0.5,         // seconds between them
+  liveRetries: 4,          // retries at most of a listed live segment that answers 404 (the player's)
 };
 
 export class MatchFeed extends EventTarget {
@@ -34,7 +34,8 @@ export class MatchFeed extends EventTarget {
    * @param options {metrics: createMetrics() options, decode: decoder.decode() options (default
    *   { fields: ['loc'], partial: true }: positions are all a dashboard reads, and one corrupt rig
    *   stream loses that rig for that segment only),
-   *   concurrency, maxSegments, stalledSeconds, liveRetries, retryDelay, pollSeconds, fetch}
+   *   concurrency, maxSegments, stalledSeconds, liveRetries, targetLatency (live: retries of a
+   *   404 segment stay within half of it, as the player's), pollSeconds}
    */
   constructor(decoder, options = {}) {
     super();
@@ -228,17 +229,29 @@ export class MatchFeed extends EventTarget {
     this._inFlight.set(entry, job);
   }
 
+  // A live segment listed before its upload ends answers 404 for a moment: it is tried again on
+  // the player's schedule (within half the target latency), then skipped (a gap).
   async _fetchWithRetries(entry) {
-    const attempts = this.live ? Math.max(1, this.options.liveRetries) : 1;
-    for (let attempt = 1; ; attempt++) {
+    const delays = this.live ? liveRetryDelays(this.liveTargetLatency() / 2, this.options.liveRetries) : [];
+    for (let attempt = 0; ; attempt++) {
       try {
         return await this._fetch(entry.url, this._revalidate ? 'no-cache' : 'default');
       } catch (error) {
-        // A live segment listed before its upload ends answers 404 for a moment: try again soon.
-        if (attempt >= attempts || !/^HTTP_404$/.test(error.code) || this._closed) throw error;
-        await new Promise((resolve) => setTimeout(resolve, this.options.retryDelay * 1000));
+        if (attempt >= delays.length || error.code !== 'HTTP_404' || this._closed) throw error;
+        await new Promise((resolve) => setTimeout(resolve, delays[attempt] * 1000));
       }
     }
+  }
+
+  /** Seconds behind the live edge: the option, else the manifest's, else the default rule. */
+  liveTargetLatency() {
+    return this.options.targetLatency || this.targetLatency || defaultTargetLatency(this.segmentSeconds());
+  }
+
+  /** Duration of the newest listed segment (1 s when there is none). */
+  segmentSeconds() {
+    const last = this.entries[this.entries.length - 1];
+    return last ? (last.endFrame - last.startFrame + 1) / this.fps : 1;
   }
 
   // Ingests every fetched segment at the cursor, in order; a failed one is skipped (a gap: the

@@ -1,4 +1,5 @@
-// Live pacing, shared by the 3D player and the 2D dashboard (no three.js here).
+// Live pacing, shared by the 3D player and the 2D dashboard (no three.js here): how far behind
+// the live edge to play, how to steer towards it, how long to wait for a segment announced early.
 
 /**
  * The live controller: from the latency to the live edge and the seconds decoded ahead of the
@@ -15,4 +16,28 @@ export function liveControl(latency, buffered, target, stalled = false, fps = 30
   if (latency > target * 1.25 + 0.25) return { rate: 1.25, mode: 'catching-up' };
   if (latency < target * 0.6) return { rate: 0.9, mode: 'slowing' };
   return { rate: 1, mode: 'live' };
+}
+
+/** Seconds a live client stays behind the live edge when neither it nor the manifest says:
+ *  three segment durations, at least 1 s. */
+export function defaultTargetLatency(segmentSeconds) {
+  return Math.max(1, 3 * segmentSeconds);
+}
+
+const RETRY_STEP_SECONDS = 0.25;  // retries of a 404 live segment wait 0.25 s, 0.5 s, 0.75 s, ...
+const MIN_RETRY_SECONDS = 0.05;   // a shorter last step is not worth a request
+
+/** Seconds between the retries of a live segment that answers 404 (announced before its upload
+ *  completed): growing steps whose sum stays within `budgetSeconds` (the last one cut to end
+ *  there), at most `maxRetries` of them (docs/manifest.md, "Live streams"). */
+export function liveRetryDelays(budgetSeconds, maxRetries) {
+  const delays = [];
+  let total = 0;
+  for (let k = 1; k <= maxRetries; k++) {
+    const delay = Math.min(RETRY_STEP_SECONDS * k, budgetSeconds - total);
+    if (delay < MIN_RETRY_SECONDS) break;
+    delays.push(delay);
+    total += delay;
+  }
+  return delays;
 }

@@ -5,14 +5,13 @@
 // Sampling reads only cached, fully decoded segments, so a late, missing or corrupt segment can
 // leave a gap but never corrupts other frames.
 import { fetchBytes } from './fetch.js';
+import { defaultTargetLatency, liveRetryDelays } from './live.js';
 import { parseManifest, ManifestError, sniffManifest, newestFrame, restartReason } from './manifest.js';
 
 const MAX_LIVE_ENTRIES = 3600; // entries kept behind a live playhead (an hour of 1 s segments)
 // At most this many entries are looked at for one frame (entriesAt scans that far back, so that a
 // lookup stays O(log n)); with a small cache, one less than the cache holds, so that they all fit.
 const MAX_OVERLAP = 8;
-const RETRY_STEP_SECONDS = 0.25;  // live 404 retries wait 0.25 s, 0.5 s, 0.75 s, ...
-const MIN_RETRY_SECONDS = 0.05;   // a shorter rest of the retry budget is not worth another request
 const MAX_RIG_ERRORS_REPORTED = 64; // per segment: a segment of 10 000 broken rigs is one summary more
 const MAX_POLL_BACKOFF_SECONDS = 4; // failed manifest polls back off up to this (a restarted server is found soon)
 
@@ -270,23 +269,13 @@ export class SegmentTimeline extends EventTarget {
    *  target latency; the last step is cut to end there), at most `liveRetries` of them. After
    *  the last one the segment is a gap, reported once, and playback goes on with the next. */
   retrySchedule() {
-    const budget = this.retrySeconds ?? this.liveTargetLatency() / 2;
-    const delays = [];
-    let total = 0;
-    for (let k = 1; k <= this.liveRetries; k++) {
-      // the last step is cut to what is left of the budget, so that the last try is at its end
-      const delay = Math.min(RETRY_STEP_SECONDS * k, budget - total);
-      if (delay < MIN_RETRY_SECONDS) break;
-      delays.push(delay);
-      total += delay;
-    }
-    return delays;
+    return liveRetryDelays(this.retrySeconds ?? this.liveTargetLatency() / 2, this.liveRetries);
   }
 
   /** Seconds a live player stays behind the live edge: the `targetLatency` option, else the
    *  manifest's, else three segment durations (at least 1 s). */
   liveTargetLatency() {
-    return this.targetLatencyOption || this.targetLatency || Math.max(1, 3 * this.segmentSeconds());
+    return this.targetLatencyOption || this.targetLatency || defaultTargetLatency(this.segmentSeconds());
   }
 
   /** Duration of the newest segment (1 s when there is none). */
