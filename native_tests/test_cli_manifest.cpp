@@ -265,6 +265,8 @@ TEST_CASE("manifest --watch lists a file written in two halves only once it is c
   REQUIRE(eventually([&] { return lists(dir, "seg_0.json"); }, 10s));
   Manifest m = read_manifest(dir);
   CHECK((m.type == "live" && !m.endList && m.targetLatency == 3));
+  const std::string stream = m.stream;  // this watch's identity, the same in every write
+  CHECK(stream.size() > 17);
 
   const size_t half = second.size() / 2;
   cli_write_file(dir.file("seg_10.json"), second.substr(0, half));
@@ -278,6 +280,7 @@ TEST_CASE("manifest --watch lists a file written in two halves only once it is c
   m = read_manifest(dir);
   CHECK(uris(m) == std::vector<std::string>{"seg_0.json", "seg_10.json"});
   CHECK(!m.endList);
+  CHECK(m.stream == stream);
 
   watch.signal(SIGINT);
   CHECK(watch.wait(10s) == 0);
@@ -368,6 +371,13 @@ TEST_CASE("manifest --end while a watch runs ends the watch with its full listin
   const Manifest m = read_manifest(dir);
   CHECK((m.type == "live" && m.endList));
   CHECK(uris(m) == std::vector<std::string>{"seg_0.json", "seg_10.json"});
+  CHECK(!m.stream.empty());  // --end keeps the stream identity
+  // A new watch of the same folder is a new stream to its followers.
+  CliProcess again(dir, {"manifest", dir.path(), "--watch", "--poll-ms", "50"});
+  REQUIRE(eventually([&] { const Manifest n = read_manifest(dir); return !n.endList && !n.stream.empty(); }, 10s));
+  CHECK(read_manifest(dir).stream != m.stream);
+  again.signal(SIGINT);
+  CHECK(again.wait(10s) == 0);
 }
 
 TEST_CASE("manifest --watch --end stops once every file present is listed or reported",

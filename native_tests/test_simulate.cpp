@@ -8,6 +8,7 @@
 
 #include "rigstream/pose.h"
 #include "rigstream/segment.h"
+#include "manifest.h"
 #include "simulate.h"
 #include "support/cli_run.h"
 
@@ -234,6 +235,12 @@ TEST_CASE("simulate: live stream keeps the manifest open until it ends", "[simul
   CHECK(seen.find("\"endList\":false") != std::string::npos);
   const std::string final_manifest = rigstream_test::cli_read_file(dir.file("manifest.json"));
   CHECK(final_manifest.find("\"endList\":true") != std::string::npos);
+  // One stream identity for the whole run (a restarted simulator writes a new one).
+  const size_t at = seen.find("\"stream\":\"");
+  REQUIRE(at != std::string::npos);
+  const std::string stream = seen.substr(at, seen.find('"', at + 10) + 1 - at);
+  CHECK(final_manifest.find(stream) != std::string::npos);
+  CHECK(rigstream::tools::new_stream_id() != rigstream::tools::new_stream_id());
   CHECK(report.segments == 10);
   // the window lists the newest three only
   CHECK(final_manifest.find("seg-00009.json") != std::string::npos);

@@ -38,6 +38,7 @@ struct Settings {
   uint64_t poll_ms = 250;
   double target_latency = 0;  // 0: not written
   DecodeOptions decode;
+  std::string stream;         // --watch: this watch's stream identity (written into the manifest)
 };
 
 std::string usage() {
@@ -168,6 +169,7 @@ tools::Manifest make_manifest(const std::vector<Listed>& sorted, bool live, bool
     m.segments.push_back({tools::uri_for_file_name(l.name), l.startFrame, l.endFrame});
   m.endList = ended;
   m.targetLatency = s.target_latency;
+  m.stream = live ? s.stream : std::string();
   return m;
 }
 
@@ -277,7 +279,9 @@ void sleep_ms(uint64_t ms) {
   }
 }
 
-int run_watch(const Settings& s) {
+int run_watch(const Settings& given) {
+  Settings s = given;
+  s.stream = tools::new_stream_id();  // a watch started again is a new stream to its followers
   g_stop = 0;
   install_stop_handlers(true);
   Watcher watcher(s.dir, s.decode, /*wait_until_stable=*/true);

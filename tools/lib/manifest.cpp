@@ -4,6 +4,8 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <random>
 #include <utility>
 
 #include "dump_format.h"
@@ -114,6 +116,12 @@ Error parse_root_field(std::string_view key, od::value value, Manifest& m, bool&
     std::string_view push;
     if (auto code = value.get_string().get(push)) return read_error(code, "push", "must be a string");
     m.push.assign(push);
+  } else if (key == "stream") {
+    std::string_view stream;
+    if (auto code = value.get_string().get(stream)) return read_error(code, "stream", "must be a string");
+    if (stream.empty() || stream.size() > kMaxStreamId)
+      return field_error(ErrorCode::bad_value, "stream", "must be a non-empty string of at most 256 bytes");
+    m.stream.assign(stream);
   } else if (key == "segments") {
     has_segments = true;
     return parse_segments(value, m.segments);
@@ -145,7 +153,24 @@ std::string manifest_json(const Manifest& m) {
     out += ",\"push\":";
     append_json_string(out, m.push);
   }
+  if (!m.stream.empty()) {
+    out += ",\"stream\":";
+    append_json_string(out, m.stream);
+  }
   return out + "}\n";
+}
+
+std::string new_stream_id() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &utc);
+  std::random_device entropy;
+  const uint64_t bits = (uint64_t{entropy()} << 32) ^ entropy();
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(bits));
+  return std::string(stamp) + "-" + hex;
 }
 
 Result<Manifest> parse_manifest(const std::string& text) {

@@ -29,7 +29,16 @@ struct Manifest {
   bool endList = true;
   double targetLatency = 0;  // seconds; written only when > 0
   std::string push;          // written only when not empty
+  // Live: the identity of this run of the stream (docs/manifest.md, "Restarts"); a writer that
+  // starts over writes a new one. Written only when not empty; at most kMaxStreamId bytes.
+  std::string stream;
 };
+
+constexpr size_t kMaxStreamId = 256;
+
+// A fresh stream identity: the UTC start time and 64 random bits ("20261216T204500Z-9f3c…"),
+// so two runs of a writer never share one.
+std::string new_stream_id();
 
 // The manifest as JSON text, one segment per line, ending in a newline.
 std::string manifest_json(const Manifest& manifest);

@@ -34,6 +34,7 @@ bool run(const Options& options, const std::string& out_dir, Report& report, std
   manifest.type = options.live ? "live" : "recorded";
   manifest.fps = options.fps;
   manifest.endList = !options.live;
+  if (options.live) manifest.stream = new_stream_id();  // a restarted simulator is a new stream
   if (options.live) {
     g_stop = 0;
     std::signal(SIGINT, on_signal);
