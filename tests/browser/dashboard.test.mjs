@@ -1,13 +1,14 @@
 // The /dashboard page under the viewer's strict CSP: on a simulated match (the example match's
 // command, `rigstream simulate --seed 1 --segment 1`, shorter), its table and state at segment ends
 // equal what the native `rigstream metrics` prints over the same first segments, its heatmap equals
-// the CLI's grid; on a live stream it keeps updating, notices a stall and a restart, and ends.
+// the CLI's grid; on a live stream it keeps updating, notices a stall and a restart, and ends;
+// and it follows the real `npm start` server's simulated live game.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { spawnSync } from 'node:child_process';
-import { cli, tempDir, writeManifest, startServer, launchBrowser } from './support.mjs';
+import { cli, root, tempDir, writeManifest, startServer, launchBrowser } from './support.mjs';
 
 const SECONDS = 20;
 let srv, browser, data, files;
@@ -183,5 +184,43 @@ test('live: keeps updating with the stream, shows a stall, follows a restart, en
   } finally {
     clearInterval(timer);
     await page.close();
+  }
+});
+
+test('the live game of the npm start server (its simulator, supervised) plays in the dashboard', async () => {
+  const { spawn } = await import('node:child_process');
+  const liveData = tempDir();
+  const child = spawn(process.execPath, [path.join(root, 'web', 'server', 'main.mjs'), '--port', '0', '--data', liveData, '--cli', cli],
+    { stdio: ['ignore', 'pipe', 'pipe'] });
+  let out = '';
+  child.stdout.on('data', (chunk) => { out += chunk; });
+  child.stderr.on('data', (chunk) => { out += chunk; });
+  try {
+    const deadline = Date.now() + 30000;
+    let base = null;
+    while (!base && Date.now() < deadline) {
+      base = /(http:\/\/127\.0\.0\.1:\d+)\//.exec(out)?.[1] ?? null;
+      await new Promise((resolve) => setTimeout(resolve, 100));
+    }
+    assert.ok(base, `the server did not start: ${out}`);
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    const problems = [];
+    page.on('pageerror', (e) => problems.push(e.message));
+    // The browser logs the 404s of a manifest not written yet, which the dashboard waits out.
+    page.on('console', (m) => { if (m.type() === 'error' && !/status of 404/.test(m.text())) problems.push(m.text()); });
+    await page.goto(`${base}/dashboard?src=/examples/data/live/manifest.json`);
+    await page.waitForFunction(() => window.rigstreamDashboard && window.rigstreamDashboard.state().figuresFrame !== null, null, { timeout: 30000 });
+    const first = await page.evaluate(() => window.rigstreamDashboard.state());
+    assert.equal(first.live.live, true);
+    assert.equal(first.rigs.filter((r) => r.type !== 'ball').length, 22, 'the simulated match: 22 players and a ball');
+    await page.waitForFunction((f) => window.rigstreamDashboard.state().figuresFrame >= f + 60, first.figuresFrame, { timeout: 30000 });
+    const later = await page.evaluate(() => window.rigstreamDashboard.state());
+    assert.ok(later.live.latency < 6, `latency ${later.live.latency}`);
+    assert.match(await page.textContent('.rsd-live'), /^LIVE/);
+    assert.deepEqual(problems, []);
+    await page.close();
+  } finally {
+    child.kill('SIGTERM');
+    await new Promise((resolve) => child.once('close', resolve));
   }
 });

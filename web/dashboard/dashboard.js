@@ -20,7 +20,8 @@ export class RigDashboard extends EventTarget {
    *   viewerUrl = '/' (the 3D viewer a player can be followed in; null: no link),
    *   metrics: createMetrics() options (default: heatmaps bounded to the pitch),
    *   autoplay = true, targetLatency (live; default the manifest's, else 3 segments),
-   *   stalledSeconds = 10 (live: no new segment for this long shows 'source not updating')}
+   *   stalledSeconds = 10 (live: no new segment for this long shows 'source not updating'),
+   *   openRetrySeconds = 30 (a source answering 404 or 503 is waited for this long)}
    */
   constructor(container, options = {}) {
     super();
@@ -60,7 +61,7 @@ export class RigDashboard extends EventTarget {
     feed.addEventListener('restart', () => { this.frame = 0; this._figures = null; this._heatmapSegments = -1; this._error(new Error('the live stream started again: following the new one')); });
     feed.addEventListener('stalled', () => this.dispatchEvent(new Event('livechange')));
     try {
-      await feed.open(src);
+      await this._openWithRetries(feed, src);
     } catch (error) {   // shown in the page, and the caller hears of it too
       this._error(error);
       this._setStatus(`cannot load ${src}`);
@@ -69,6 +70,22 @@ export class RigDashboard extends EventTarget {
     this.playing = this.options.autoplay;
     this._startLoop();
     return this;
+  }
+
+  // A live source opened as its server starts may not exist yet (404, or 503 while a producer's
+  // folder is first listed): wait for it, saying so, for up to `openRetrySeconds`.
+  async _openWithRetries(feed, src) {
+    const deadline = performance.now() + 1000 * (this.options.openRetrySeconds ?? 30);
+    for (;;) {
+      try {
+        return await feed.open(src);
+      } catch (error) {
+        const waitable = error.code === 'HTTP_404' || error.code === 'HTTP_503';
+        if (!waitable || performance.now() > deadline || feed !== this.feed) throw error;
+        this._setStatus(`waiting for ${src} (${error.code.replace('_', ' ')})…`);
+        await new Promise((resolve) => setTimeout(resolve, 1000));
+      }
+    }
   }
 
   play() { this.playing = true; this._syncControls(); }

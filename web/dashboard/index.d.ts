@@ -24,6 +24,8 @@ export interface RigDashboardOptions {
   targetLatency?: number;
   /** Live: seconds without a new segment before the source counts as stalled (default 10). */
   stalledSeconds?: number;
+  /** Seconds a source answering 404 or 503 (not written yet) is waited for (default 30). */
+  openRetrySeconds?: number;
 }
 
 /** A rig's row: the core's figures after the last segment ending at or before the playhead. */
