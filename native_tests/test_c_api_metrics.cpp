@@ -315,6 +315,25 @@ TEST_CASE("c_api metrics: figures as numbers equal the C++ figures, names as str
   }
   CHECK(std::string(rs_metrics_name(h.metrics, 3, 0, nullptr)).empty());
   CHECK(std::string(rs_metrics_name(h.metrics, 0, 4, nullptr)).empty());
+  // The heatmap as counts: the view of the C++ API, geometry included.
+  double geometry[8];
+  CHECK(rs_metrics_heatmap(h.metrics, "nobody", 6, geometry) == nullptr);
+  CHECK(geometry[3] == 0);
+  CHECK(rs_metrics_heatmap(h.metrics, "ball", 4, nullptr) == nullptr);
+  const uint32_t* counts = rs_metrics_heatmap(h.metrics, "home-2", 6, geometry);
+  REQUIRE(counts != nullptr);
+  const rigstream::HeatmapView want = expected.heatmap(static_cast<size_t>(expected.find_rig("home-2")));
+  CHECK(geometry[0] == want.cell);
+  CHECK((geometry[1] == want.min_x && geometry[2] == want.min_z));
+  CHECK((geometry[3] == want.nx && geometry[4] == want.nz && geometry[5] == static_cast<double>(want.stride)));
+  CHECK(geometry[7] == 30);
+  uint64_t total = 0;
+  for (uint32_t j = 0; j < want.nz; ++j)
+    for (uint32_t i = 0; i < want.nx; ++i) {
+      CHECK(counts[j * want.stride + i] == want.at(i, j));
+      total += counts[j * want.stride + i];
+    }
+  CHECK(total == expected.rig(static_cast<size_t>(expected.find_rig("home-2"))).frames);
   REQUIRE(rs_metrics_team_figures(h.metrics, nullptr, 0) == 1);
   std::vector<double> teams(RS_METRICS_TEAM_FIGURE_COUNT);
   CHECK(rs_metrics_team_figures(h.metrics, teams.data(), teams.size()) == 1);

@@ -357,10 +357,28 @@ class Core {
   }
 
   metricsError(handle, code) {
-    const name = utf8Decoder.decode(this.cString(this.x.rs_error_code_name(code)));
+    const name = this.codeName(code);
     const path = this.string(this.x.rs_metrics_last_error_path(handle, this.scratch + 4));
     const message = this.string(this.x.rs_metrics_last_error_message(handle, this.scratch + 4));
     return new RigDecodeError(name, path, message);
+  }
+
+  // rs_metrics_heatmap, copied out at once as seconds per cell (count / fps, the JSON's division).
+  heatmap(handle, rigId) {
+    this.checkUsable();
+    const [pointer, size] = this.copyInString(rigId);
+    try {
+      const geometry = this.metricsGeometry ??= this.allocate(8 * 8);
+      const counts = this.x.rs_metrics_heatmap(handle, pointer, size, geometry) >>> 0;
+      if (!counts) return null;
+      const [cell, minX, minZ, nx, nz, stride, outside, fps] = new Float64Array(this.memory.buffer, geometry, 8);
+      const rows = new Uint32Array(this.memory.buffer, counts, (nz - 1) * stride + nx);
+      const seconds = new Float64Array(nx * nz);
+      for (let j = 0; j < nz; j++) for (let i = 0; i < nx; i++) seconds[j * nx + i] = rows[j * stride + i] / fps;
+      return { rig: rigId, cell, min: [minX, minZ], nx, nz, outsideSeconds: outside / fps, seconds };
+    } finally {
+      if (!this.trapped) this.x.rs_free(pointer);
+    }
   }
 
   // `count` rows of `columns` doubles written by rs_metrics_rig_figures / _team_figures into a
@@ -719,6 +737,17 @@ class MotionMetrics {
     return core.speedTrace(this.#handle, rigId);
   }
 
+  /**
+   * A rig's heatmap without the JSON report: { rig, cell, min: [x, z], nx, nz, outsideSeconds,
+   * seconds: Float64Array(nx * nz) } (row j of the z cells at seconds[j * nx]), the numbers of
+   * snapshot({ heatmap: rigId }).heatmap; null for a rig not seen or an empty heatmap.
+   */
+  heatmap(rigId) {
+    const core = this.#live();
+    if (typeof rigId !== 'string') throw invalidArgument(`heatmap() takes a rig id (string), got ${typeof rigId}`);
+    return core.heatmap(this.#handle, rigId);
+  }
+
   /** Forgets every frame and rig (options stay). */
   reset() {
     const core = this.#live();
@@ -844,6 +873,7 @@ class Decoder {
       core.x.rs_free(core.scratch);
       if (core.poseScratch) core.x.rs_free(core.poseScratch);
       if (core.tableBuffer) core.x.rs_free(core.tableBuffer);
+      if (core.metricsGeometry) core.x.rs_free(core.metricsGeometry);
     }
     this.#core = null;
   }

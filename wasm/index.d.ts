@@ -346,6 +346,10 @@ export interface MotionMetrics {
   /** The figures as numbers without JSON (about 20 times cheaper than snapshot(), for a table
    *  refreshed after every segment): the same doubles, bands by name. */
   figures(): MotionFigures;
+  /** A rig's heatmap as numbers (seconds per cell, row j of the z cells at seconds[j * nx]): the
+   *  figures of snapshot({ heatmap }).heatmap without writing the whole report; null when empty. */
+  heatmap(rigId: string): { rig: string; cell: number; min: [number, number]; nx: number; nz: number;
+    outsideSeconds: number; seconds: Float64Array } | null;
   /** The smoothed speed of a rig at each of its frames in the last add() (NaN where it had no
    *  accepted sample), copied; null when the rig was not in that segment. */
   speedTrace(rigId: string): { firstFrame: number; speeds: Float64Array } | null;

@@ -332,6 +332,15 @@ const char* rs_metrics_json(rs_metrics* metrics, const char* heatmap_rig, size_t
 const double* rs_metrics_speed_trace(const rs_metrics* metrics, const char* rig_id, size_t id_length,
                                      double* first_frame, size_t* count);
 
+/* Rig `rig_id`'s heatmap (MotionMetrics::heatmap, docs/metrics.md) as frame counts, without
+ * JSON: row j of the *nz rows (along z) starts at counts + j * stride and holds nx cells. Writes 8
+ * doubles to `geometry`: cell, min_x, min_z, nx, nz, stride, frames outside fixed bounds, fps
+ * (seconds per cell = count / fps, as rs_metrics_json prints them). Valid until the next
+ * rs_metrics_add or rs_metrics_reset. NULL (geometry zeroed) for a NULL metrics or string, an
+ * unknown rig, an empty heatmap or heatmaps off; geometry must not be NULL. */
+const uint32_t* rs_metrics_heatmap(const rs_metrics* metrics, const char* rig_id, size_t id_length,
+                                   double* geometry);
+
 /* The figures of every rig (in order of first appearance) as numbers, without JSON: row i of
  * RS_METRICS_RIG_FIGURE_COUNT doubles at out[i * RS_METRICS_RIG_FIGURE_COUNT], the figures of
  * RIGSTREAM_METRICS_RIG_FIGURES (codes.h), the same doubles rs_metrics_json prints. Writes the

@@ -252,7 +252,7 @@ int32_t change_metrics_options(rs_metrics* metrics, Change&& change) {
 }
 
 // A host string of the metrics setters: NULL only with length 0, at most kMaxMetricsName bytes.
-const char* metrics_name(const char* text, size_t length, std::string& out) {
+const char* checked_name(const char* text, size_t length, std::string& out) {
   if (!text && length != 0) return "a string argument is NULL with a non-zero length";
   if (length > kMaxMetricsName) return "rig ids, teams and types are at most 256 bytes";
   out.assign(text ? text : "", length);
@@ -262,8 +262,8 @@ const char* metrics_name(const char* text, size_t length, std::string& out) {
 int32_t set_metrics_team(rs_metrics* metrics, const char* id_text, size_t id_length,
                          const char* team_text, size_t team_length) {
   std::string id, team;
-  const char* problem = metrics_name(id_text, id_length, id);
-  if (!problem) problem = metrics_name(team_text, team_length, team);
+  const char* problem = checked_name(id_text, id_length, id);
+  if (!problem) problem = checked_name(team_text, team_length, team);
   if (!problem && id.empty()) problem = "rs_metrics_set_team: the rig id is empty";
   if (problem) return metrics_fail(metrics, ErrorCode::invalid_argument, "", problem);
   return change_metrics_options(metrics, [&](rigstream::MetricsOptions& o) -> const char* {
@@ -281,7 +281,7 @@ int32_t set_metrics_team(rs_metrics* metrics, const char* id_text, size_t id_len
 
 int32_t set_metrics_ball_type(rs_metrics* metrics, const char* text, size_t length) {
   std::string type;
-  const char* problem = metrics_name(text, length, type);
+  const char* problem = checked_name(text, length, type);
   if (!problem && type.empty()) problem = "rs_metrics_set_ball_type: the type is empty";
   if (problem) return metrics_fail(metrics, ErrorCode::invalid_argument, "", problem);
   return change_metrics_options(metrics, [&](rigstream::MetricsOptions& o) -> const char* {
@@ -327,6 +327,21 @@ int32_t guard_metrics_setter(rs_metrics* metrics, Call&& call) {
   }
 #else
   return call();
+#endif
+}
+
+// The index of rig `id` in the metrics, or -1 (NULL metrics or string, unknown rig, no memory for
+// the id's copy): the lookup of the per-rig views of the C ABI.
+long metrics_rig_index(const rs_metrics* metrics, const char* id, size_t length) {
+  if (!metrics || (!id && length != 0)) return -1;
+#if defined(__cpp_exceptions)
+  try {
+    return metrics->metrics.find_rig(std::string(id ? id : "", length));
+  } catch (const std::bad_alloc&) {
+    return -1;
+  }
+#else
+  return metrics->metrics.find_rig(std::string(id ? id : "", length));
 #endif
 }
 
@@ -693,22 +708,27 @@ const double* rs_metrics_speed_trace(const rs_metrics* metrics, const char* rig_
   if (!first_frame || !count) return nullptr;
   *first_frame = 0;
   *count = 0;
-  if (!metrics || (!rig_id && id_length != 0)) return nullptr;
-#if defined(__cpp_exceptions)
-  try {
-#endif
-    const long index = metrics->metrics.find_rig(std::string(rig_id ? rig_id : "", id_length));
-    if (index < 0) return nullptr;
-    const rigstream::SpeedTraceView trace = metrics->metrics.speed_trace(static_cast<size_t>(index));
-    if (!trace.count) return nullptr;
-    *first_frame = static_cast<double>(trace.first_frame);
-    *count = trace.count;
-    return trace.speeds;
-#if defined(__cpp_exceptions)
-  } catch (const std::bad_alloc&) {  // the id's std::string
-    return nullptr;
-  }
-#endif
+  const long index = metrics_rig_index(metrics, rig_id, id_length);
+  if (index < 0) return nullptr;
+  const rigstream::SpeedTraceView trace = metrics->metrics.speed_trace(static_cast<size_t>(index));
+  if (!trace.count) return nullptr;
+  *first_frame = static_cast<double>(trace.first_frame);
+  *count = trace.count;
+  return trace.speeds;
+}
+
+const uint32_t* rs_metrics_heatmap(const rs_metrics* metrics, const char* rig_id, size_t id_length,
+                                   double* geometry) {
+  if (!geometry) return nullptr;
+  std::fill(geometry, geometry + 8, 0.0);
+  const long index = metrics_rig_index(metrics, rig_id, id_length);
+  if (index < 0) return nullptr;
+  const rigstream::HeatmapView v = metrics->metrics.heatmap(static_cast<size_t>(index));
+  if (!v.frames || !v.nx || !v.nz) return nullptr;
+  const double values[8] = {v.cell, v.min_x, v.min_z, static_cast<double>(v.nx), static_cast<double>(v.nz),
+                            static_cast<double>(v.stride), static_cast<double>(v.outside), metrics->metrics.fps()};
+  std::copy(values, values + 8, geometry);
+  return v.frames;
 }
 
 size_t rs_metrics_rig_figures(const rs_metrics* metrics, double* out, size_t capacity) {

@@ -46,6 +46,13 @@ for (const simd of [true, false]) {
       assert.equal(metrics.json({ heatmap: 'home-2' }), heat);
       assert.deepEqual(metrics.snapshot({ heatmap: 'home-2' }), JSON.parse(heat));
     }
+    // heatmap() is the snapshot's grid as numbers, without the report.
+    const grid = metrics.heatmap('home-2');
+    const inJson = metrics.snapshot({ heatmap: 'home-2' }).heatmap;
+    assert.deepEqual([grid.cell, grid.min, grid.nx, grid.nz, grid.outsideSeconds], [inJson.cell, inJson.min, inJson.nx, inJson.nz, inJson.outsideSeconds]);
+    assert.deepEqual([...grid.seconds], inJson.seconds.flat());
+    assert.equal(metrics.heatmap('nobody'), null);
+    assert.throws(() => metrics.heatmap(3), /rig id/);
     const last = metrics.snapshot({ heatmap: 'ball' });
     assert.equal(last.frames, files.length * 30);
     assert.ok(last.rigs.some((rig) => rig.type === 'ball' && 'nearest' in rig));

@@ -3,7 +3,7 @@
 // motion metrics; timeline controls like the viewer's (play, pause, seek, speed, live badge).
 // Give it an element and a source: `new RigDashboard(element).load('/match/manifest.json')`.
 import { createDecoder } from 'rigstream';
-import { liveControl } from '../three/live.js';
+import { liveControl, extrapolatedEdge } from '../three/live.js';
 import { MatchFeed } from './feed.js';
 import { PitchView, convexHull } from './pitch.js';
 import { RigTable } from './table.js';
@@ -288,10 +288,7 @@ export class RigDashboard extends EventTarget {
   // The newest frame there is, extrapolated by at most one segment since the last one arrived.
   _liveEdge() {
     const feed = this.feed;
-    const last = feed.segments[feed.segments.length - 1];
-    const segmentFrames = last ? last.endFrame - last.startFrame + 1 : feed.fps;
-    const since = (performance.now() - feed.liveEdgeTime) / 1000;
-    return feed.endFrame + Math.min(since * feed.fps, segmentFrames);
+    return extrapolatedEdge(feed.endFrame, feed.segmentSeconds() * feed.fps, (performance.now() - feed.liveEdgeTime) / 1000, feed.fps);
   }
 
   _liveStart() {

@@ -10,7 +10,7 @@
 //     never recomputed in JavaScript (docs/dashboard.md, "What the numbers are").
 // Events: 'segment' (one more ingested), 'progress', 'error' ({detail: {error, url}}), 'ended',
 // 'restart' (a live stream started again at lower frames: everything was reset), 'stalled'.
-import { parseManifest, sniffManifest, newestFrame, restartReason } from '../three/manifest.js';
+import { parseManifest, sniffManifest, restartReason } from '../three/manifest.js';
 import { fetchBytes } from '../three/fetch.js';
 import { defaultTargetLatency, liveRetryDelays } from '../three/live.js';
 
@@ -50,6 +50,7 @@ export class MatchFeed extends EventTarget {
     this.targetLatency = null;
     this.streamId = null;     // the manifest's `stream`, when it has one
     this.entries = [];        // manifest entries in frame order: {url, startFrame, endFrame, state}
+    this._entryByUrl = new Map();
     this.segments = [];       // ingested: {startFrame, endFrame, rigs: Map id -> track, rigTable, teamTable}
     this.rigIds = [];         // every rig seen, in order of first appearance (rows of rigTable)
     this.rigInfo = new Map(); // id -> {id, type, team, index}
@@ -89,7 +90,8 @@ export class MatchFeed extends EventTarget {
   get startFrame() { return this.segments.length ? this.segments[0].startFrame : null; }
   get endFrame() { return this.segments.length ? this.segments[this.segments.length - 1].endFrame : null; }
   /** Last frame the source lists (live: the live edge as of the last manifest). */
-  get listedEndFrame() { return newestFrame(this.entries); }
+  // Entries are only appended past the newest listed frame, so the last one is the newest.
+  get listedEndFrame() { return this.entries.length ? this.entries[this.entries.length - 1].endFrame : null; }
   get loadedCount() { return this._cursor; }
   get totalCount() { return this.entries.length; }
 
@@ -109,6 +111,8 @@ export class MatchFeed extends EventTarget {
     while (i >= 0 && this.segments[i].endFrame > frame) i--;
     if (i < 0) return null;
     const s = this.segments[i];
+    // Asked every animation frame: the rows are made once per segment shown.
+    if (this._figures?.segment === s) return this._figures.value;
     const rigs = [];
     for (let r = 0; r < s.rigCount; r++) {
       const info = this.rigInfo.get(this.rigIds[r]);
@@ -122,7 +126,9 @@ export class MatchFeed extends EventTarget {
       TEAM_COLUMNS.forEach((name, c) => { row[name] = s.teamTable[t * TEAM_COLUMNS.length + c]; });
       teams.push(row);
     }
-    return { frame: s.endFrame, rigs, teams };
+    const value = { frame: s.endFrame, rigs, teams };
+    this._figures = { segment: s, value };
+    return value;
   }
 
   /** Ground positions at `frame` (linear between frames): Map id -> [x, z] of rigs present then. */
@@ -147,7 +153,8 @@ export class MatchFeed extends EventTarget {
       const a = Math.max(track.start, Math.ceil(from)), b = Math.min(track.end, Math.floor(frame));
       for (let f = a; f <= b; f++) points.push(track.xz[2 * (f - track.start)], track.xz[2 * (f - track.start) + 1]);
     }
-    const last = this.positionsAt(frame).get(id);
+    const track = this.segmentAt(frame)?.rigs.get(id);
+    const last = track && sampleTrack(track, frame);
     if (last) points.push(last[0], last[1]);
     return points;
   }
@@ -163,11 +170,13 @@ export class MatchFeed extends EventTarget {
     const step = Math.max(1, Math.ceil((frame - first + 1) / maxPoints));
     const times = [];
     const series = ids.map(() => []);
+    let i = 0;   // the segment holding f: frames only move forward, so a cursor finds it
     for (let f = first; f <= frame; f += step) {
-      const s = this.segmentAt(f);
+      while (i + 1 < this.segments.length && this.segments[i + 1].startFrame <= f) i++;
+      const s = this.segments[i];
       times.push(f / this.fps);
       ids.forEach((id, k) => {
-        const track = s?.rigs.get(id);
+        const track = s.rigs.get(id);
         const v = track && f >= track.start && f <= track.end ? track.speed[f - track.start] : NaN;
         series[k].push(Number.isNaN(v) ? null : v);
       });
@@ -181,18 +190,15 @@ export class MatchFeed extends EventTarget {
     const ids = this.rigInfo.has(idOrTeam) ? [idOrTeam] : this.rigIds.filter((id) => this.rigInfo.get(id).team === idOrTeam);
     let out = null;
     for (const id of ids) {
-      const h = this.metrics.snapshot({ heatmap: id }).heatmap;
-      if (!h || !h.nx || !h.nz) continue;
+      const h = this.metrics.heatmap(id);
+      if (!h) continue;
       if (!out) out = { cell: h.cell, min: h.min, nx: h.nx, nz: h.nz, seconds: new Float64Array(h.nx * h.nz), max: 0 };
       if (h.nx !== out.nx || h.nz !== out.nz || h.min[0] !== out.min[0] || h.min[1] !== out.min[1]) continue;  // grids differ without fixed bounds
-      h.seconds.forEach((row, j) => row.forEach((v, i) => { out.seconds[j * out.nx + i] += v; }));
+      h.seconds.forEach((v, k) => { out.seconds[k] += v; });
     }
     if (out) out.max = out.seconds.reduce((a, b) => Math.max(a, b), 0);
     return out;
   }
-
-  /** The metrics JSON as the core prints it (`rigstream metrics` over the same segments). */
-  metricsJson() { return this.metrics.json(); }
 
   close() {
     this._closed = true;
@@ -361,7 +367,9 @@ export class MatchFeed extends EventTarget {
     let grew = false;
     for (const s of m.segments) {
       if (known !== null && s.endFrame <= known) continue;  // listed already (manifests only grow)
-      this.entries.push({ url: s.url, startFrame: s.startFrame, endFrame: s.endFrame, state: 'idle' });
+      const entry = { url: s.url, startFrame: s.startFrame, endFrame: s.endFrame, state: 'idle' };
+      this.entries.push(entry);
+      this._entryByUrl.set(entry.url, entry);
       grew = true;
     }
     return grew;
@@ -392,8 +400,7 @@ export class MatchFeed extends EventTarget {
   // The player's rule (manifest.js): a new stream id, the newest frame moving back, or a known
   // segment URL with another frame range.
   _isRestart(m) {
-    const byUrl = new Map(this.entries.map((e) => [e.url, e]));
-    return restartReason({ streamId: this.streamId, endFrame: this.listedEndFrame, rangeOf: (url) => byUrl.get(url) ?? null }, m) !== null;
+    return restartReason({ streamId: this.streamId, endFrame: this.listedEndFrame, rangeOf: (url) => this._entryByUrl.get(url) ?? null }, m) !== null;
   }
 
   _restart() {
@@ -401,6 +408,8 @@ export class MatchFeed extends EventTarget {
     this._revalidate = true;   // a restarted writer may reuse names that caches hold as immutable
     this._endedSent = false;
     this.entries = [];
+    this._entryByUrl.clear();
+    this._figures = null;
     this.segments = [];
     this.rigIds = [];
     this.rigInfo.clear();

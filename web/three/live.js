@@ -41,3 +41,9 @@ export function liveRetryDelays(budgetSeconds, maxRetries) {
   }
   return delays;
 }
+
+/** The newest frame there is, between manifest updates: the newest listed frame, moved on with
+ *  the clock since it was listed by at most one segment (segments arrive in steps). */
+export function extrapolatedEdge(newestFrame, segmentFrames, secondsSinceListed, fps) {
+  return newestFrame + Math.min(secondsSinceListed * fps, segmentFrames);
+}

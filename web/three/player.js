@@ -8,7 +8,7 @@ import { RigLoader, RigLoadError } from './loader.js';
 import { SegmentTimeline } from './timeline.js';
 import { createRigModel } from './models.js';
 import { samplePair, createPose } from 'rigstream';
-import { liveControl } from './live.js';
+import { liveControl, extrapolatedEdge } from './live.js';
 
 export { liveControl };  // its home is live.js (no three.js there: the dashboard paces with it)
 
@@ -279,11 +279,7 @@ export class RigPlayer extends EventTarget {
   // The newest frame that exists, extrapolated between manifest updates (segments arrive in steps).
   _liveEdge() {
     const tl = this.timeline;
-    const last = tl.endFrame ?? 0;
-    const sinceUpdate = (performance.now() - tl.liveEdgeTime) / 1000;
-    const lastEntry = tl.entries[tl.entries.length - 1];
-    const segmentFrames = lastEntry ? lastEntry.endFrame - lastEntry.startFrame + 1 : tl.fps;
-    return last + Math.min(sinceUpdate * tl.fps, segmentFrames);
+    return extrapolatedEdge(tl.endFrame ?? 0, tl.segmentSeconds() * tl.fps, (performance.now() - tl.liveEdgeTime) / 1000, tl.fps);
   }
 
   // Last frame of the decoded range that holds the playhead (the jitter buffer's content).
