@@ -10,6 +10,7 @@
 #include <random>
 
 #include "rigstream/zfp_decoder.h"
+#include "support/zfp_cases.h"
 #include "support/zfp_oracle.h"
 
 using namespace rigstream;
@@ -17,71 +18,7 @@ using oracle::ZfpConfig;
 
 namespace {
 
-enum class DataKind { smooth, noisy, constant, zeros, special, tiny, huge, mixed };
-
-template <class T>
-std::vector<T> make_values(std::mt19937_64& rng, size_t count, DataKind kind) {
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  std::vector<T> v(count);
-  const double phase = unit(rng) * 3, freq = 0.05 + std::abs(unit(rng)) * 0.5;
-  for (size_t i = 0; i < count; ++i) {
-    double x = 0;
-    switch (kind) {
-      case DataKind::smooth: x = std::sin(phase + freq * double(i)) * 2.5 + 0.1 * double(i % 7); break;
-      case DataKind::noisy: x = unit(rng) * std::pow(10.0, unit(rng) * 3); break;
-      case DataKind::constant: x = 0.7071067811865476; break;
-      case DataKind::zeros: x = (i % 5 == 0) ? -0.0 : 0.0; break;
-      case DataKind::tiny: x = unit(rng) * double(std::numeric_limits<T>::denorm_min()) * 1000; break;
-      case DataKind::huge: x = unit(rng) * double(std::numeric_limits<T>::max()) * 0.5; break;
-      case DataKind::mixed: x = unit(rng) * std::ldexp(1.0, int(unit(rng) * 60)); break;
-      case DataKind::special: {
-        const double specials[] = {std::numeric_limits<double>::quiet_NaN(),
-                                   std::numeric_limits<double>::infinity(),
-                                   -std::numeric_limits<double>::infinity(),
-                                   double(std::numeric_limits<T>::denorm_min()),
-                                   double(std::numeric_limits<T>::min()),
-                                   -double(std::numeric_limits<T>::max()), -0.0, 1.0};
-        x = (i % 3 == 0) ? specials[rng() % 8] : unit(rng);
-        break;
-      }
-    }
-    v[i] = static_cast<T>(x);
-  }
-  return v;
-}
-
-ZfpConfig random_config(std::mt19937_64& rng, bool is_float) {
-  ZfpConfig c;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  switch (rng() % 5) {
-    case 0: c.kind = ZfpConfig::Kind::rate; c.rate = (rng() % 3 == 0) ? double(1 + rng() % 64) : 0.5 + unit(rng) * 40; break;
-    case 1: c.kind = ZfpConfig::Kind::precision; c.precision = 1 + uint32_t(rng() % 64); break;
-    case 2: c.kind = ZfpConfig::Kind::accuracy; c.tolerance = std::pow(10.0, -12 + unit(rng) * 14); break;
-    case 3: c.kind = ZfpConfig::Kind::reversible; break;
-    default:
-      c.kind = ZfpConfig::Kind::expert;
-      c.minbits = (rng() % 8 == 0) ? 1 : 1 + uint32_t(rng() % 600);
-      c.maxbits = (rng() % 8 == 0) ? c.minbits + uint32_t(rng() % 12) : c.minbits + uint32_t(rng() % 3000);
-      c.maxprec = 1 + uint32_t(rng() % 64);
-      c.minexp = (rng() % 8 == 0) ? -1075 : int32_t(rng() % 80) - (is_float ? 60 : 70);
-      break;
-  }
-  return c;
-}
-
-std::vector<size_t> random_shape(std::mt19937_64& rng) {
-  const size_t dims = 1 + rng() % 4;
-  const size_t limit[] = {0, 300, 40, 13, 7};
-  std::vector<size_t> shape(dims);
-  for (auto& n : shape) n = 1 + rng() % limit[dims];
-  return shape;
-}
-
-std::string shape_text(const std::vector<size_t>& s) {
-  std::string t;
-  for (size_t n : s) t += (t.empty() ? "" : "x") + std::to_string(n);
-  return t;
-}
+using namespace zfpcases;
 
 int inconsistent_cases = 0;  // streams on which libzfp is no oracle (degenerate expert budgets)
 
@@ -137,22 +74,16 @@ std::string differential_case(std::mt19937_64& rng, zfp::Kernel kernel) {
     const ErrorCode want = padding ? ErrorCode::ok
                            : consumed > stream.size() ? ErrorCode::zfp_truncated
                                                       : ErrorCode::zfp_trailing_data;
-    const uint32_t exponent_header = 1 + (sizeof(T) == 4 ? 8 : 11);
-    const bool degenerate = (h.params.minexp < -1074 && h.params.minbits > 1) ||
-                            h.params.maxbits < exponent_header;
-    if (!degenerate) return what + ": libzfp is inconsistent on an ordinary stream";
+    if (libzfp_is_oracle(h.params, sizeof(T) == 4)) return what + ": libzfp is inconsistent on an ordinary stream";
     if (e.code != want) return what + ": libzfp consumed " + std::to_string(consumed) + " of " +
                                std::to_string(stream.size()) + " bytes, we said: " + e.message;
     return "";
   }
-  {
-    // On these degenerate expert budgets libzfp misreads its own blocks even when it happens to
-    // stop exactly at the end (e.g. -0 read back as +0): it is no oracle there.
-    const uint32_t exponent_header = 1 + (sizeof(T) == 4 ? 8 : 11);
-    if ((h.params.minexp < -1074 && h.params.minbits > 1) || h.params.maxbits < exponent_header) {
-      ++inconsistent_cases;
-      return "";
-    }
+  // On these degenerate expert budgets libzfp misreads its own blocks even when it happens to
+  // stop exactly at the end (e.g. -0 read back as +0): it is no oracle there.
+  if (!libzfp_is_oracle(h.params, sizeof(T) == 4)) {
+    ++inconsistent_cases;
+    return "";
   }
   if (e.code != ErrorCode::ok) return what + ": decode failed: " + e.message;
   std::vector<float> ours_f(count);

@@ -2,7 +2,8 @@
 # Installs everything rigstream needs on a Debian bookworm machine, idempotently.
 # Called by `npm test` and `npm start` (through tools/ensure-built.mjs); safe to run again.
 #   - Debian packages (compilers, zfp, simdjson, GLM, Catch2, Emscripten, Chromium, nginx for
-#     tools/nginx-cache.sh and the serving load tests)
+#     tools/nginx-cache.sh and the serving load tests, the AArch64 cross compiler and qemu-user for
+#     tools/cross-check.sh)
 #   - simdjson's simdjson.cpp from Debian's *source* package (the binary package ships only the header)
 #   - npm dependencies
 set -euo pipefail
@@ -11,7 +12,8 @@ third_party="$root/third_party"
 
 packages=(cmake make g++ clang libclang-rt-14-dev pkg-config
           libzfp-dev zfp libsimdjson-dev libglm-dev catch2
-          emscripten binaryen chromium dpkg-dev nginx)
+          emscripten binaryen chromium dpkg-dev nginx
+          g++-aarch64-linux-gnu qemu-user)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -2,9 +2,10 @@
 # `npm test`: installs what is missing, builds, and runs every test suite.
 #   1. native Catch2 suite (ctest), Release build in build/
 #   2. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/
-#   3. node --test suites (npm package through WASM), when present
-#   4. browser tests (playwright-core + Debian chromium), when present
-#   5. every libFuzzer target for FUZZ_SECONDS (default 30) seconds under ASan + UBSan
+#   3. the zfp decoder built for AArch64, its NEON kernel run under qemu-user (tools/cross-check.sh)
+#   4. node --test suites (npm package through WASM), when present
+#   5. browser tests (playwright-core + Debian chromium), when present
+#   6. every libFuzzer target for FUZZ_SECONDS (default 30) seconds under ASan + UBSan
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -19,6 +20,9 @@ echo "== sanitizer build and tests (build-asan/)"
 bash tools/native-build.sh build-asan -DRIGSTREAM_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure -j "$jobs"
+
+echo "== the zfp decoder on AArch64: NEON and scalar kernels under qemu-user against libzfp's bits"
+bash tools/cross-check.sh
 
 if [ -f tools/test-js.sh ]; then
   echo "== JavaScript tests"
