@@ -1,7 +1,8 @@
 // The main-thread side of the worker protocol (worker-serve.js): a pool of decoder workers.
 // Every worker gets the module the main thread compiled; each decode goes to the worker with the
-// least input bytes pending, and its result comes back as one transferred ArrayBuffer.
+// least input bytes pending, and its result comes back as one transferred ArrayBuffer (packed.js).
 import { RigDecodeError, SegmentFreedError } from './core.js';
+import { unpackSegmentArrays } from './packed.js';
 
 function reviveError(error) {
   if (error.name === 'RigDecodeError') return new RigDecodeError(error.code, error.path || '', error.detail || error.message);
@@ -37,17 +38,18 @@ class PoolWorker {
   constructor(port, label) {
     this.port = port;
     this.label = label;
-    this.requests = new Map();  // id -> { resolve, reject, bytes }
+    this.requests = new Map();  // id -> { resolve, reject, bytes, unpack }
     this.pendingBytes = 0;
     this.broken = null;
     port.onMessage((message) => this.#reply(message));
     port.onError((error) => this.fail(error));
   }
 
-  call(id, message, transfer, bytes) {
+  // Resolves to the reply's result, through unpack(result) when given.
+  call(id, message, transfer, bytes, unpack) {
     return new Promise((resolve, reject) => {
       if (this.broken) { reject(this.broken); return; }
-      this.requests.set(id, { resolve, reject, bytes });
+      this.requests.set(id, { resolve, reject, bytes, unpack });
       this.pendingBytes += bytes;
       this.port.post({ id, ...message }, transfer);
     });
@@ -58,8 +60,15 @@ class PoolWorker {
     if (!request) return;
     this.requests.delete(message.id);
     this.pendingBytes -= request.bytes;
-    if (message.ok) request.resolve(message.result);
-    else request.reject(reviveError(message.error));
+    if (!message.ok) {
+      request.reject(reviveError(message.error));
+      return;
+    }
+    try {
+      request.resolve(request.unpack ? request.unpack(message.result) : message.result);
+    } catch (error) {
+      request.reject(error);
+    }
   }
 
   fail(error) {
@@ -121,7 +130,7 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
       if (!live.length) return Promise.reject(workers[0].broken);
       const target = live.reduce((best, w) => (w.pendingBytes < best.pendingBytes ? w : best));
       const message = { op: 'decode', input, options: decodeOptions({ fields, rigs, partial }) };
-      return target.call(nextId++, message, transfer ? transferable(input) : [], Math.max(1, inputBytes(input)));
+      return target.call(nextId++, message, transfer ? transferable(input) : [], Math.max(1, inputBytes(input)), unpackSegmentArrays);
     },
     /** Stops every worker; pending and later decodes reject with SegmentFreedError. */
     terminate() {

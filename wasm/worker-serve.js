@@ -3,12 +3,14 @@
 //   { id, op: 'init', module, variant, options } -> { id, ok: true, result: { variant } }
 //       module: the WebAssembly.Module compiled by the main thread (so the worker never fetches
 //       or embeds the .wasm and works wherever the main thread could load it); must come first.
-//   { id, op: 'decode', input, options }         -> { id, ok: true, result: SegmentArrays }
+//   { id, op: 'decode', input, options }         -> { id, ok: true, result: PackedSegmentArrays }
 //       options: decoder.decode()'s ({ fields, rigs, partial }; omitted = defaults)
-//       all rig arrays view one ArrayBuffer (result.buffer), which is transferred: nothing stays
-//       allocated in the worker after a reply and nothing is copied on the way back.
+//       result: the segment's SegmentArrays in the flat form of packed.js (its one buffer, which
+//       is transferred, plus a table of numbers and a list of strings); pool.js unpacks it.
+//       Nothing stays allocated in the worker after a reply and no float is copied on the way back.
 //   any failure                                  -> { id, ok: false, error: { name, code, path, detail, message } }
 import { createDecoderFromModule } from './core.js';
+import { packSegmentArrays } from './packed.js';
 
 /** A structured-clone-safe description of an error (pool.js revives it). */
 export function describeError(error) {
@@ -35,7 +37,7 @@ export function serve(post) {
       if (!decoderPromise) throw new Error('rigstream worker: send init before decode');
       const segment = (await decoderPromise).decode(message.input, message.options);
       try {
-        const result = segment.toArrays();
+        const result = packSegmentArrays(segment.toArrays());
         return { result, transfer: [result.buffer] };
       } finally {
         segment.free();

@@ -1,11 +1,24 @@
 // Types of `rigstream/worker` (dist/worker.js, dist/worker-node.js): a module worker entry with no
 // exports. createWorkerDecoder() of 'rigstream' starts it; the protocol (worker-serve.js) is:
-import type { DecodeOptions, DecoderOptions, SegmentArrays, SegmentInput, WasmModule } from './index.js';
+import type { DecodeOptions, DecoderOptions, RigError, SegmentInput, WasmModule } from './index.js';
 
 export type WorkerRequest =
   | { id: number; op: 'init'; module: WasmModule; variant: 'simd' | 'scalar'; options?: Pick<DecoderOptions, 'limits' | 'strictVersion'> }
   | { id: number; op: 'decode'; input: SegmentInput; options?: DecodeOptions };
 
+/**
+ * A decode's result on the wire: the SegmentArrays of the segment as its one buffer (transferred)
+ * plus a table of numbers and a list of strings (layout: dist/packed.js), because the structured
+ * clone of the object graph costs more than the rest of the round trip. createWorkerDecoder()'s
+ * decode() resolves to the SegmentArrays made from it.
+ */
+export interface PackedSegmentArrays {
+  buffer: ArrayBuffer;
+  numbers: Float64Array;
+  strings: string[];
+  errors: RigError[];
+}
+
 export type WorkerReply =
-  | { id: number; ok: true; result: { variant: 'simd' | 'scalar' } | SegmentArrays }
+  | { id: number; ok: true; result: { variant: 'simd' | 'scalar' } | PackedSegmentArrays }
   | { id: number; ok: false; error: { name: string; code?: string; path?: string; detail?: string; message: string } };

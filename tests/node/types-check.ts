@@ -8,7 +8,7 @@ import type { Decoder, Segment, Rig, RigArrays, SegmentArrays, RigPose, RigError
 import type { DecodeOptions, FieldName, RigError } from 'rigstream';
 import type { MotionMetrics, MotionMetricsOptions, MotionSnapshot, RigMotion, TeamMotion, MetricsOptionName } from 'rigstream';
 import * as inline from 'rigstream/inline';
-import type { WorkerRequest, WorkerReply } from 'rigstream/worker';
+import type { WorkerRequest, WorkerReply, PackedSegmentArrays } from 'rigstream/worker';
 import { RigLoader, RigLoadError, RigPlayer, SegmentTimeline, parseManifest, toAnimationClip } from 'rigstream/three';
 import type { PlainSegment, PlayerState, DecoderLimits, RigLoadErrorCode } from 'rigstream/three';
 import { RigDashboard } from 'rigstream/dashboard';
@@ -100,7 +100,9 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   normalizeQuat(q, 0, q, 0);
   const request: WorkerRequest = { id: 1, op: 'decode', input: text };
   const reply: WorkerReply = { id: 1, ok: false, error: { name: 'RigDecodeError', message: '' } };
-  return total + lengths.length + copies.length + fromWorker.rigs.length + request.id + reply.id;
+  const packed: PackedSegmentArrays = { buffer: new ArrayBuffer(0), numbers: new Float64Array(3), strings: ['0.3.0'], errors: [] };
+  const decoded: WorkerReply = { id: 2, ok: true, result: packed };
+  return total + lengths.length + copies.length + fromWorker.rigs.length + request.id + reply.id + decoded.id;
 }
 
 async function useThree(bytes: Uint8Array): Promise<number> {

@@ -66,7 +66,9 @@ test('the worker entry speaks its protocol to a plain worker_threads Worker', as
   assert.equal(replies[0].ok, false, 'decode before init is refused');
   assert.deepEqual(replies[1], { id: 2, ok: true, result: { variant: 'scalar' } });
   assert.equal(replies[2].ok, true);
-  assert.ok(replies[2].result.buffer instanceof ArrayBuffer);
+  const packed = replies[2].result;
+  assert.ok(packed.buffer instanceof ArrayBuffer && packed.numbers instanceof Float64Array, 'a decode reply is packed (packed.js)');
+  assert.equal(packed.strings[0], JSON.parse(json).version);
   assert.equal(replies[3].ok, false);
   assert.match(replies[3].error.message, /unknown op/);
 });
@@ -113,4 +115,44 @@ test('pool options are checked; a worker that cannot start is a WORKER error say
   const missing = new URL('file:///nonexistent/worker.js');
   await assert.rejects(createWorkerDecoder({ workers: 2, workerUrl: missing }),
     (e) => e.code === 'WORKER' && e.message.includes(missing.href) && /workerUrl|createDecoder/.test(e.message));
+});
+
+test('pool results equal segment.toArrays() in every property: all fields, some fields and rigs, a partial decode', async () => {
+  const { json } = randomSegment(86, tmp.dir, { maxRigs: 4 });
+  const doc = JSON.parse(json);
+  const broken = structuredClone(doc);
+  broken.rigs[0].loc = '!!!!';
+  const cases = [
+    [json, {}],
+    [json, { fields: ['loc', 'boneLen'], rigs: [doc.rigs[doc.rigs.length - 1].id] }],
+    [JSON.stringify(broken), { partial: true }],
+  ];
+  const pool = await createWorkerDecoder({ workers: 1 });
+  const local = await createDecoder();
+  try {
+    for (const [input, options] of cases) {
+      const segment = local.decode(input, options);
+      const want = segment.toArrays();
+      segment.free();
+      assert.deepStrictEqual(await pool.decode(input, options), want, JSON.stringify(options));
+    }
+    assert.equal((await pool.decode(cases[2][0], { partial: true })).errors.length, 1, 'the partial case has its error');
+  } finally {
+    pool.terminate();
+    local.destroy();
+  }
+});
+
+test('a malformed decode reply (a workerUrl that is not this rigstream/worker) rejects that decode, and only that one', async () => {
+  const pool = await createWorkerDecoder({ workers: 1, workerUrl: new URL('./workers/malformed-reply.mjs', import.meta.url) });
+  try {
+    for (const kind of ['empty', 'no numbers', 'half a rig', 'a number for a string', 'a view past the buffer', 'a fractional offset']) {
+      await assert.rejects(pool.decode(kind), (e) => e instanceof TypeError && /decode reply is malformed/.test(e.message) && /workerUrl/.test(e.message), kind);
+    }
+    const good = await pool.decode('a good one');
+    assert.deepEqual([good.rigs.length, good.rigs[0].id, good.rigs[0].frameCount, good.rigs[0].fields, good.rigs[0].loc.length], [1, 'a', 30, ['loc'], 2]);
+    assert.equal(pool.pending, 0);
+  } finally {
+    pool.terminate();
+  }
 });
