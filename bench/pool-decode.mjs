@@ -3,11 +3,13 @@
 // wall time, values/s, speed-up over the main thread, and the CPU time of the whole process.
 //
 // Usage: node bench/pool-decode.mjs [--minutes 90] [--workers 1,2,4] [--in-flight K] [--cli build/rigstream]
-//                                    [--dir DIR] [--simd | --scalar]
+//                                    [--dir DIR] [--simd | --scalar] [--echo]
 // The match is made by `rigstream simulate` (22 players and a ball, 30 fps, 1 s segments, fixed
 // accuracy 1e-4) into a temporary folder that is removed afterwards (--dir DIR reuses or keeps
 // one). The pool gets at most K decodes in flight per worker (default 4), enough to keep every
 // worker busy while the main thread reads the next files; inputs are transferred, not copied.
+// --echo adds rows for pools of bench/pool-echo-worker.mjs, which answer every decode with a
+// copy of one decoded segment without decoding: the fixed cost of a round trip.
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { cpus, tmpdir } from 'node:os';
@@ -24,8 +26,9 @@ const workerCounts = option('--workers', '1,2,4').split(',').map(Number);
 const inFlightPerWorker = Number(option('--in-flight', '4'));
 const cli = resolve(option('--cli', join(root, 'build/rigstream')));
 const simd = !args.includes('--scalar');
+const echo = args.includes('--echo');
 if (!(minutes > 0) || workerCounts.some((n) => !(n >= 1 && n <= 64)) || !(inFlightPerWorker >= 1)) {
-  console.error('usage: node bench/pool-decode.mjs [--minutes M] [--workers 1,2,4] [--in-flight K] [--cli PATH] [--dir DIR] [--scalar]');
+  console.error('usage: node bench/pool-decode.mjs [--minutes M] [--workers 1,2,4] [--in-flight K] [--cli PATH] [--dir DIR] [--scalar] [--echo]');
   process.exit(2);
 }
 
@@ -50,7 +53,7 @@ const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
 async function mainThread(files) {
   const decoder = await createDecoder({ simd });
   let values = 0, bytes = 0;
-  const cpu0 = process.cpuUsage();
+  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds();
   const t0 = performance.now();
   for (const file of files) {
     const input = readFileSync(file);
@@ -60,9 +63,9 @@ async function mainThread(files) {
     segment.free();
   }
   const seconds = (performance.now() - t0) / 1000;
-  const cpu = cpuSeconds(cpu0);
+  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0;
   decoder.destroy();
-  return { seconds, cpu, values, bytes };
+  return { seconds, cpu, mainCpu, values, bytes };
 }
 
 // CPU seconds (user + system) of the whole process, worker threads included, since `start`.
@@ -71,13 +74,26 @@ function cpuSeconds(start) {
   return (used.user + used.system) / 1e6;
 }
 
+// CPU seconds of this process's main thread so far (Linux /proc; NaN elsewhere): what the pool
+// leaves on the main thread (file reads, posting, receiving replies, its garbage collection).
+const ticksPerSecond = 100;  // USER_HZ, 100 on every Linux this runs on
+function mainThreadSeconds() {
+  try {
+    const stat = readFileSync(`/proc/self/task/${process.pid}/stat`, 'utf8');
+    const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
+    return (Number(fields[11]) + Number(fields[12])) / ticksPerSecond;  // utime, stime
+  } catch {
+    return NaN;
+  }
+}
+
 // Pool: files read on the main thread and handed over (transferred) as they are read, with at
 // most `workers * inFlightPerWorker` decodes waiting; results counted as they arrive.
-async function pool(files, workers) {
-  const decoder = await createWorkerDecoder({ workers, simd });
+async function pool(files, workers, workerUrl) {
+  const decoder = await createWorkerDecoder({ workers, simd, workerUrl });
   const limit = workers * inFlightPerWorker;
   let values = 0, bytes = 0, next = 0;
-  const cpu0 = process.cpuUsage();
+  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds();
   const t0 = performance.now();
   await new Promise((done, fail) => {
     let inFlight = 0;
@@ -98,9 +114,9 @@ async function pool(files, workers) {
     submit();
   });
   const seconds = (performance.now() - t0) / 1000;
-  const cpu = cpuSeconds(cpu0);
+  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0;
   decoder.terminate();
-  return { seconds, cpu, values, bytes };
+  return { seconds, cpu, mainCpu, values, bytes };
 }
 
 try {
@@ -114,18 +130,21 @@ try {
   const first = await mainThread(files);
   const rows = [{ label: 'main thread, createDecoder()', ...first }];
   for (const n of workerCounts) rows.push({ label: `createWorkerDecoder({ workers: ${n} })`, ...(await pool(files, n)) });
+  const echoUrl = new URL('./pool-echo-worker.mjs', import.meta.url);
+  if (echo) for (const n of workerCounts) rows.push({ label: `echo workers: ${n} (no decode)`, echo: true, ...(await pool(files, n, echoUrl)) });
   const last = await mainThread(files);
   rows.push({ label: 'main thread again', ...last });
   const base = first.seconds <= last.seconds ? first : last;
   // Wall time depends on how much of the cores the process gets (the machine is shared); CPU
   // time does not: CPU / main shows what the pool adds (copies, messages, idle spinning).
-  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run | CPU s | CPU / main CPU |');
-  console.log('|---|---:|---:|---:|---:|---:|---:|');
+  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run | CPU s | CPU / main CPU | main thread CPU s |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|---:|');
   for (const r of rows) {
-    if (r.values !== base.values) throw new Error(`${r.label} decoded ${r.values} values, the main thread ${base.values}`);
+    // An echo worker answers with copies of one segment: its value count is not the match's.
+    if (!r.echo && r.values !== base.values) throw new Error(`${r.label} decoded ${r.values} values, the main thread ${base.values}`);
     console.log(`| ${r.label} | ${r.seconds.toFixed(2)} | ${(r.bytes / r.seconds / 1e6).toFixed(1)} | ` +
       `${(r.values / r.seconds).toExponential(3)} | ${(base.seconds / r.seconds).toFixed(2)} | ` +
-      `${r.cpu.toFixed(2)} | ${(r.cpu / base.cpu).toFixed(2)} |`);
+      `${r.cpu.toFixed(2)} | ${(r.cpu / base.cpu).toFixed(2)} | ${r.mainCpu.toFixed(2)} |`);
   }
 } finally {
   if (!keptDir) rmSync(dir, { recursive: true, force: true });
