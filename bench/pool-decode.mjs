@@ -53,7 +53,7 @@ const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
 async function mainThread(files) {
   const decoder = await createDecoder({ simd });
   let values = 0, bytes = 0;
-  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds();
+  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
   const t0 = performance.now();
   for (const file of files) {
     const input = readFileSync(file);
@@ -63,9 +63,9 @@ async function mainThread(files) {
     segment.free();
   }
   const seconds = (performance.now() - t0) / 1000;
-  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0;
+  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0, faults = minorFaults() - faults0;
   decoder.destroy();
-  return { seconds, cpu, mainCpu, values, bytes };
+  return { seconds, cpu, mainCpu, faults, values, bytes, segments: files.length };
 }
 
 // CPU seconds (user + system) of the whole process, worker threads included, since `start`.
@@ -77,14 +77,23 @@ function cpuSeconds(start) {
 // CPU seconds of this process's main thread so far (Linux /proc; NaN elsewhere): what the pool
 // leaves on the main thread (file reads, posting, receiving replies, its garbage collection).
 const ticksPerSecond = 100;  // USER_HZ, 100 on every Linux this runs on
-function mainThreadSeconds() {
+function statFields(path) {
   try {
-    const stat = readFileSync(`/proc/self/task/${process.pid}/stat`, 'utf8');
-    const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-    return (Number(fields[11]) + Number(fields[12])) / ticksPerSecond;  // utime, stime
+    const stat = readFileSync(path, 'utf8');
+    return stat.slice(stat.lastIndexOf(')') + 2).split(' ');  // fields from the 3rd (state) on
   } catch {
-    return NaN;
+    return null;
   }
+}
+function mainThreadSeconds() {
+  const fields = statFields(`/proc/self/task/${process.pid}/stat`);
+  return fields ? (Number(fields[11]) + Number(fields[12])) / ticksPerSecond : NaN;  // utime, stime
+}
+// Minor page faults of the whole process so far: fresh memory touched for the first time (each
+// costs microseconds in a virtual machine), the pool's main overhead before replies were packed.
+function minorFaults() {
+  const fields = statFields('/proc/self/stat');
+  return fields ? Number(fields[7]) : NaN;
 }
 
 // Pool: files read on the main thread and handed over (transferred) as they are read, with at
@@ -93,7 +102,7 @@ async function pool(files, workers, workerUrl) {
   const decoder = await createWorkerDecoder({ workers, simd, workerUrl });
   const limit = workers * inFlightPerWorker;
   let values = 0, bytes = 0, next = 0;
-  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds();
+  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
   const t0 = performance.now();
   await new Promise((done, fail) => {
     let inFlight = 0;
@@ -114,9 +123,9 @@ async function pool(files, workers, workerUrl) {
     submit();
   });
   const seconds = (performance.now() - t0) / 1000;
-  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0;
+  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0, faults = minorFaults() - faults0;
   decoder.terminate();
-  return { seconds, cpu, mainCpu, values, bytes };
+  return { seconds, cpu, mainCpu, faults, values, bytes, segments: files.length };
 }
 
 try {
@@ -137,14 +146,14 @@ try {
   const base = first.seconds <= last.seconds ? first : last;
   // Wall time depends on how much of the cores the process gets (the machine is shared); CPU
   // time does not: CPU / main shows what the pool adds (copies, messages, idle spinning).
-  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run | CPU s | CPU / main CPU | main thread CPU s |');
-  console.log('|---|---:|---:|---:|---:|---:|---:|---:|');
+  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run | CPU s | CPU / main CPU | main thread CPU s | page faults / segment |');
+  console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
   for (const r of rows) {
     // An echo worker answers with copies of one segment: its value count is not the match's.
     if (!r.echo && r.values !== base.values) throw new Error(`${r.label} decoded ${r.values} values, the main thread ${base.values}`);
     console.log(`| ${r.label} | ${r.seconds.toFixed(2)} | ${(r.bytes / r.seconds / 1e6).toFixed(1)} | ` +
       `${(r.values / r.seconds).toExponential(3)} | ${(base.seconds / r.seconds).toFixed(2)} | ` +
-      `${r.cpu.toFixed(2)} | ${(r.cpu / base.cpu).toFixed(2)} | ${r.mainCpu.toFixed(2)} |`);
+      `${r.cpu.toFixed(2)} | ${(r.cpu / base.cpu).toFixed(2)} | ${r.mainCpu.toFixed(2)} | ${(r.faults / r.segments).toFixed(1)} |`);
   }
 } finally {
   if (!keptDir) rmSync(dir, { recursive: true, force: true });
