@@ -1,9 +1,9 @@
 // The decode reply of the worker protocol (worker-serve.js packs, pool.js unpacks): a
-// SegmentArrays sent as its one buffer plus one table of numbers and one list of strings. The
-// structured clone of the SegmentArrays object graph itself (a rig object per rig, key by key,
-// and four views each, every one re-created on the other side) cost about ten times as much as
-// this (bench/README-wasm.md, "Worker pool: a whole match"). Only these two functions know the
-// layout.
+// SegmentArrays sent as its one buffer plus one table of numbers and one list of strings,
+// because the structured clone of the object graph itself (a rig object per rig, key by key, and
+// four views each, every one re-created on the other side) costs more than packing, cloning
+// this and unpacking together (bench/README-wasm.md, "Worker pool: a whole match"). Only these
+// two functions know the layout.
 import { FIELD_NAMES } from './constants.js';
 
 const HEADER_NUMBERS = 3;                            // startFrame, endFrame, fps

@@ -8,9 +8,9 @@ export type WorkerRequest =
 
 /**
  * A decode's result on the wire: the SegmentArrays of the segment as its one buffer (transferred)
- * plus a table of numbers and a list of strings (layout: dist/packed.js), because the structured
- * clone of the object graph costs more than the rest of the round trip. createWorkerDecoder()'s
- * decode() resolves to the SegmentArrays made from it.
+ * plus a table of numbers and a list of strings (layout: dist/packed.js), cheaper than the
+ * structured clone of the object graph. createWorkerDecoder()'s decode() resolves to the
+ * SegmentArrays made from it.
  */
 export interface PackedSegmentArrays {
   buffer: ArrayBuffer;
