@@ -101,7 +101,7 @@ export function samplePair(a, ia, b, ib, t, out) {
   }
   const offWidth = a.numOff * 3;
   if (offWidth > 0) lerpGroup(a.boneOff, ia * offWidth, b.boneOff, ib * offWidth, offWidth, t, out.boneOff);
-  if (a.numLen > 0) out.boneLen.set(a.boneLen.subarray(0, a.numLen));
+  for (let k = 0; k < a.numLen; k++) out.boneLen[k] = a.boneLen[k];  // no subarray: called per rig per frame
   return out;
 }
 

@@ -172,8 +172,12 @@ export class SegmentTimeline extends EventTarget {
   readonly endFrame: number | null;
   readonly cachedCount: number;
   bufferedRanges(): [number, number][];
+  /** Entries covering `frame`, oldest first. */
   entriesAt(frame: number): TimelineEntry[];
-  lookup(id: string, frame: number): { rig: PlainRig; index: number } | null;
+  /** Where rig `id` has data at `frame` (written into `out` when given), else null. */
+  lookup(id: string, frame: number, out?: { rig: PlainRig; index: number }): { rig: PlainRig; index: number } | null;
+  /** visit(rig, index) for every rig with data at `frame`, each id once, allocating nothing. */
+  forEachRigAt(frame: number, visit: (rig: PlainRig, index: number) => void): void;
   rigsAt(frame: number): Map<string, { rig: PlainRig; index: number }>;
   cachedRigIds(): Set<string>;
   isSettled(frame: number): boolean;
@@ -202,7 +206,11 @@ export type Pose = RigPose;
 export interface RigModel {
   readonly kind: 'humanoid' | 'ball' | 'generic';
   readonly id: string;
+  /** The rig's scene object; for a batched humanoid (BatchedHumanoid) a handle outside the scene
+   *  whose `visible` says whether it is drawn. */
   readonly object: THREE.Object3D;
+  /** Its colour (humanoids, generic rigs). */
+  readonly color?: THREE.Color;
   setPose(pose: Pose): void;
   /** World positions read from the scene graph. */
   jointPositions(): [number, number, number][];
@@ -218,6 +226,7 @@ export class HumanoidModel implements RigModel {
   readonly bones: THREE.Bone[];
   readonly skeleton: THREE.Skeleton;
   readonly mesh: THREE.SkinnedMesh;
+  readonly color: THREE.Color;
   readonly lengths: number[];
   setPose(pose: Pose): void;
   jointPositions(): [number, number, number][];
@@ -245,6 +254,41 @@ export class GenericRigModel implements RigModel {
   readonly kind: 'generic';
   readonly id: string;
   readonly object: THREE.Group;
+  setPose(pose: Pose): void;
+  jointPositions(): [number, number, number][];
+  labelAnchor(target: THREE.Vector3): THREE.Vector3;
+  dispose(): void;
+}
+
+/** Every humanoid of a RigPlayer in one draw call: one InstancedMesh of one shared bone-space
+ *  geometry, posed in the vertex shader from one float texture (docs/player.md, "Many rigs"). */
+export class HumanoidBatch {
+  constructor(parent: THREE.Object3D, options?: { maxRigs?: number });
+  /** The one mesh (replaced by a larger one when the batch grows). */
+  readonly mesh: THREE.InstancedMesh;
+  /** The bone texture's data, one row per instance: per bone 3 RGBA texels (world rotation
+   *  xyzw; world position xyz + skin scale; position in the parent's frame xyz + 0). */
+  readonly boneData: Float32Array;
+  readonly texture: THREE.DataTexture;
+  readonly geometry: THREE.BufferGeometry;
+  /** Instances drawn this frame; instances the mesh and texture hold. */
+  readonly count: number;
+  readonly capacity: number;
+  create(rig: PlainRig, options?: { color?: THREE.ColorRepresentation }): BatchedHumanoid;
+  beginFrame(): void;
+  endFrame(): void;
+  dispose(): void;
+}
+
+/** One humanoid of a HumanoidBatch (what RigPlayer.models holds for humanoids). */
+export class BatchedHumanoid implements RigModel {
+  readonly kind: 'humanoid';
+  readonly id: string;
+  readonly object: THREE.Object3D;
+  readonly color: THREE.Color;
+  readonly lengths: number[];
+  /** The 20 joint positions of the last pose (x, y, z each), in the batch mesh's frame. */
+  readonly joints: Float64Array;
   setPose(pose: Pose): void;
   jointPositions(): [number, number, number][];
   labelAnchor(target: THREE.Vector3): THREE.Vector3;
@@ -323,6 +367,8 @@ export class RigPlayer extends EventTarget {
   readonly loader: RigLoader;
   timeline: SegmentTimeline | null;
   readonly models: Map<string, RigModel>;
+  /** Draws every humanoid rig (null before the first one). */
+  readonly humanoids: HumanoidBatch | null;
   readonly rigInfo: Map<string, { id: string; type: string; name: string; numRot: number; numOff: number }>;
   frame: number;
   playing: boolean;

@@ -4,6 +4,7 @@ export { SegmentTimeline } from './timeline.js';
 export { parseManifest, ManifestError, MAX_MANIFEST_SEGMENTS } from './manifest.js';
 export { RigPlayer, liveControl } from './player.js';
 export { HumanoidModel, BallModel, GenericRigModel, MAX_GENERIC_POINTS, createRigModel, createHumanoid, colorForId } from './models.js';
+export { HumanoidBatch, BatchedHumanoid } from './humanoid-batch.js';
 export { toAnimationClip } from './clip.js';
 export {
   HUMANOID_JOINTS, HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINT_COUNT,

@@ -6,8 +6,8 @@ import * as THREE from 'three';
 import { idGroup, groupColor, numberShade } from './colors.js';
 import {
   HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINTS, HUMANOID_JOINT_COUNT,
-  OFFSET_JOINTS, DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig, isBallRig, offsetJointPosition,
-  worldRotations,
+  OFFSET_JOINTS, DEFAULT_OFFSETS, DEFAULT_BONE_LENGTHS, boneLengthsOf, isHumanoidRig, isBallRig,
+  offsetJointPosition, worldRotations,
 } from './skeleton.js';
 
 // Next joint along each chain: the skin around a joint blends with it.
@@ -30,6 +30,10 @@ const BONE_SHAPE = [
   null,                                                  // head: a sphere, see headPiece
 ];
 const BLEND = 0.25; // fraction of a bone's length over which its skin blends with a neighbour
+const HEAD = 19;
+
+/** The humanoids' material settings (besides colour): the batched player uses them too. */
+export const SKIN_MATERIAL = Object.freeze({ roughness: 0.7, metalness: 0.05 });
 
 const tmpQ = new THREE.Quaternion();
 const tmpQ2 = new THREE.Quaternion();
@@ -66,8 +70,8 @@ export class HumanoidModel {
     // The bind pose: the first frame's offsets, taken into the T-pose frames (identity rotations).
     this._placeBones(firstFrameOffsets(rig), Array.from({ length: HUMANOID_JOINT_COUNT }, () => new THREE.Quaternion()));
     this.skeleton = new THREE.Skeleton(this.bones);
-    const material = new THREE.MeshStandardMaterial({
-      color: options.color ?? colorForId(rig.id), roughness: 0.7, metalness: 0.05 });
+    const material = new THREE.MeshStandardMaterial({ color: options.color ?? colorForId(rig.id), ...SKIN_MATERIAL });
+    this.color = material.color;
     this.mesh = new THREE.SkinnedMesh(buildHumanoidGeometry(this.bones, this.lengths), material);
     this.mesh.name = `skin:${rig.id}`;
     this.mesh.castShadow = true;
@@ -156,17 +160,66 @@ function firstFrameOffsets(rig) {
 function buildHumanoidGeometry(bones, lengths) {
   bones[0].updateMatrixWorld(true);
   const parts = [];
-  for (let i = 0; i < HUMANOID_JOINT_COUNT; i++) {
-    const piece = i === 19 ? headPiece(lengths[19]) : tubePiece(i, lengths[i]);
-    parts.push(skinPiece(piece, i, lengths[i], bones));
-  }
-  parts.push(skinPiece(hipsPiece(bones), 0, lengths[0], bones, true));
-  return mergeParts(parts);
+  for (let i = 0; i < HUMANOID_JOINT_COUNT; i++) parts.push(skinPiece(bonePiece(i, lengths[i]), i, lengths[i], bones));
+  parts.push(skinPiece(hipsPiece(bones[1].position.toArray(), bones[5].position.toArray()), 0, lengths[0], bones, true));
+  return mergeParts(parts, ['position', 'normal', 'skinIndex', 'skinWeight']);
+}
+
+/** Relations of a vertex to the neighbour bone it blends with (the batched skin's `rigSkin.z`). */
+export const SKIN_RELATION = Object.freeze({ none: 0, parent: 1, child: 2, rigid: 3 });
+
+/**
+ * The humanoid skin in bone space, for drawing many rigs with one geometry (humanoid-batch.js):
+ * every piece stays in its own bone's frame, built at the model's default lengths, and each
+ * vertex carries `rigSkin` = (its bone i, the neighbour bone it blends with, the SKIN_RELATION
+ * of that neighbour to i, the neighbour's weight). A rig's own lengths then only scale the
+ * pieces (skinScale), and posing needs each bone's world rotation, position and local offset.
+ */
+export function buildBoneSpaceHumanoidGeometry() {
+  const lengths = DEFAULT_BONE_LENGTHS;
+  const parts = [];
+  for (let i = 0; i < HUMANOID_JOINT_COUNT; i++) parts.push(boneSpacePiece(bonePiece(i, lengths[i]), i, lengths[i], false));
+  const hip = (joint) => offsetJointPosition(joint, null, null, lengths, [0, 0, 0]);
+  parts.push(boneSpacePiece(hipsPiece(hip(1), hip(5)), 0, lengths[0], true));
+  return mergeParts(parts, ['position', 'normal', 'rigSkin']);
+}
+
+function boneSpacePiece(geometry, i, length, rigidToPelvis) {
+  const n = geometry.attributes.position.count;
+  const skin = new Float32Array(n * 4);
+  forEachBlend(geometry, i, length, rigidToPelvis, (v, other, weight) => {
+    skin[v * 4] = i;
+    skin[v * 4 + 1] = other < 0 ? i : other;
+    skin[v * 4 + 2] = rigidToPelvis ? SKIN_RELATION.rigid : other < 0 ? SKIN_RELATION.none
+      : other === HUMANOID_PARENTS[i] ? SKIN_RELATION.parent : SKIN_RELATION.child;
+    skin[v * 4 + 3] = weight;
+  });
+  geometry.setAttribute('rigSkin', new THREE.Float32BufferAttribute(skin, 4));
+  return geometry;
+}
+
+// The length of the skin piece around bone i: tubes and head never shrink to nothing.
+function skinLength(i, length) {
+  return Math.max(length, i === HEAD ? 0.05 : 0.02);
+}
+
+/** How much the skin piece of bone i built for bone length `length` is larger than the one built
+ *  for the default length: along the bone (+Y) for tubes, in every direction for the head. One
+ *  geometry built at the default lengths, scaled so, is the piece of any rig's (humanoid-batch.js). */
+export function skinScale(i, length) {
+  return skinLength(i, length) / skinLength(i, DEFAULT_BONE_LENGTHS[i]);
+}
+
+/** Does bone i's piece scale in every direction (the head) rather than along the bone? */
+export const UNIFORM_SKIN_BONE = HEAD;
+
+function bonePiece(i, length) {
+  return i === HEAD ? headPiece(length) : tubePiece(i, length);
 }
 
 function tubePiece(i, length) {
   const s = BONE_SHAPE[i];
-  const len = Math.max(length, 0.02);
+  const len = skinLength(i, length);
   // Cylinder's radiusTop is at +Y: the end of the bone.
   const g = new THREE.CylinderGeometry(s.r1, s.r0, len, 10, 3, false);
   g.translate(0, len / 2, 0);
@@ -174,43 +227,50 @@ function tubePiece(i, length) {
   return g;
 }
 
+// A sphere slightly forward: all of it in proportion to the head's length.
 function headPiece(length) {
-  const r = Math.max(length, 0.05) * 0.5;
+  const r = skinLength(HEAD, length) * 0.5;
   const g = new THREE.SphereGeometry(r, 12, 8);
   g.scale(0.85, 1, 0.95);
-  g.translate(0, r, 0.01);
+  g.translate(0, r, 0.1 * r);
   return g;
 }
 
-// A wide block across both hips so the legs join the torso without a gap.
-function hipsPiece(bones) {
-  const width = Math.max(0.18, bones[1].position.distanceTo(bones[5].position) + 0.12);
+// A wide block across both hips (positions in the pelvis frame) so the legs join the torso.
+function hipsPiece(right, left) {
+  const width = Math.max(0.18, Math.hypot(right[0] - left[0], right[1] - left[1], right[2] - left[2]) + 0.12);
   const g = new THREE.CylinderGeometry(0.11, 0.11, width, 10, 1, false);
   g.rotateZ(Math.PI / 2);
   g.scale(1, 1, 0.85);
-  g.translate((bones[1].position.x + bones[5].position.x) / 2, -0.02, 0);
+  g.translate((right[0] + left[0]) / 2, -0.02, 0);
   return g;
 }
 
-// Moves a piece from bone i's local frame into the bind pose and gives it skin weights: near the
-// start of the bone it blends with the parent, near the end with the next joint of the chain.
-function skinPiece(geometry, i, length, bones, rigidToPelvis = false) {
+// visit(v, other, weight) per vertex of bone i's piece: near the start of the bone it blends with
+// the parent, near the end with the next joint of the chain (other -1: no blend).
+function forEachBlend(geometry, i, length, rigidToPelvis, visit) {
   const pos = geometry.attributes.position;
-  const n = pos.count;
-  const skinIndex = new Uint16Array(n * 4);
-  const skinWeight = new Float32Array(n * 4);
   const parent = HUMANOID_PARENTS[i];
   const child = CHAIN_CHILD[i];
-  const len = Math.max(length, 0.02);
-  for (let v = 0; v < n; v++) {
+  const len = skinLength(i, length);
+  for (let v = 0; v < pos.count; v++) {
     const t = THREE.MathUtils.clamp(pos.getY(v) / len, 0, 1);
-    let other = -1, wOther = 0;
-    if (!rigidToPelvis && parent >= 0 && t < BLEND) { other = parent; wOther = 0.5 * smooth(1 - t / BLEND); }
-    else if (!rigidToPelvis && child !== undefined && t > 1 - BLEND) { other = child; wOther = 0.5 * smooth((t - (1 - BLEND)) / BLEND); }
-    skinIndex[v * 4] = i;
-    skinWeight[v * 4] = 1 - wOther;
-    if (other >= 0) { skinIndex[v * 4 + 1] = other; skinWeight[v * 4 + 1] = wOther; }
+    if (!rigidToPelvis && parent >= 0 && t < BLEND) visit(v, parent, 0.5 * smooth(1 - t / BLEND));
+    else if (!rigidToPelvis && child !== undefined && t > 1 - BLEND) visit(v, child, 0.5 * smooth((t - (1 - BLEND)) / BLEND));
+    else visit(v, -1, 0);
   }
+}
+
+// Moves a piece from bone i's local frame into the bind pose and gives it skin weights.
+function skinPiece(geometry, i, length, bones, rigidToPelvis = false) {
+  const n = geometry.attributes.position.count;
+  const skinIndex = new Uint16Array(n * 4);
+  const skinWeight = new Float32Array(n * 4);
+  forEachBlend(geometry, i, length, rigidToPelvis, (v, other, weight) => {
+    skinIndex[v * 4] = i;
+    skinWeight[v * 4] = 1 - weight;
+    if (other >= 0) { skinIndex[v * 4 + 1] = other; skinWeight[v * 4 + 1] = weight; }
+  });
   geometry.applyMatrix4(bones[i].matrixWorld);
   geometry.setAttribute('skinIndex', new THREE.Uint16BufferAttribute(skinIndex, 4));
   geometry.setAttribute('skinWeight', new THREE.Float32BufferAttribute(skinWeight, 4));
@@ -223,8 +283,7 @@ function smooth(x) {
 
 // Concatenates indexed pieces into one indexed geometry (few vertices: software rasterisers
 // skin every vertex on the CPU side of the GPU emulation, twice with shadows).
-function mergeParts(parts) {
-  const names = ['position', 'normal', 'skinIndex', 'skinWeight'];
+function mergeParts(parts, names) {
   let vertices = 0, indices = 0;
   for (const p of parts) { vertices += p.attributes.position.count; indices += p.index.count; }
   const merged = new THREE.BufferGeometry();
@@ -298,6 +357,7 @@ export class GenericRigModel {
     this.object = new THREE.Group();
     this.object.name = `generic:${rig.id}`;
     this.root = new THREE.Mesh(new THREE.SphereGeometry(0.06, 12, 8), new THREE.MeshStandardMaterial({ color }));
+    this.color = this.root.material.color;
     this.root.add(new THREE.AxesHelper(0.2));
     this.object.add(this.root);
     this.points = [];
@@ -352,3 +412,4 @@ export function createRigModel(rig, options = {}) {
 export function createHumanoid(rig = { id: 'humanoid', numRot: 20, numOff: 0, numLen: 0 }, options = {}) {
   return new HumanoidModel(rig, options);
 }
+

@@ -7,6 +7,8 @@ import * as THREE from 'three';
 import { RigLoader, RigLoadError } from './loader.js';
 import { SegmentTimeline } from './timeline.js';
 import { createRigModel } from './models.js';
+import { HumanoidBatch } from './humanoid-batch.js';
+import { isHumanoidRig } from './skeleton.js';
 import { samplePair, createPose } from 'rigstream';
 import { liveControl, extrapolatedEdge } from './live.js';
 
@@ -52,7 +54,22 @@ export class RigPlayer extends EventTarget {
     this._poses = new Map();
     this._present = new Set();   // rigs with data at the playhead
     this._hidden = new Set();    // rigs the user switched off (still reported by state())
+    this._humanoids = null;      // HumanoidBatch: every humanoid in one draw call (made on first use)
+    // The frame loop allocates nothing: one visitor, one lookup result, a stamp per posed rig.
+    this._frameStamp = 0;
+    this._posedAt = new Map();   // rig id -> the _frameStamp it was last posed at
+    this._posedCount = 0;
+    this._presenceChanged = false;
+    this._next = { rig: null, index: 0 };
+    this._wrap = { frame: 0, ended: false };
+    this._visitRig = (rig, index) => this._poseRig(rig, index);
+    this._timeUpdate = new Event('timeupdate');
+    this._inTimeUpdate = false;
   }
+
+  /** The batch drawing every humanoid rig (one InstancedMesh, `humanoids.mesh`); null before the
+   *  first humanoid. */
+  get humanoids() { return this._humanoids; }
 
   /** Opens a segment or manifest URL and shows its first frame (live: the live edge minus the
    *  target latency, once that much is buffered). Resolves when the source is open. */
@@ -129,6 +146,7 @@ export class RigPlayer extends EventTarget {
     if (hidden) this._hidden.add(id); else this._hidden.delete(id);
     const model = this.models.get(id);
     if (model) model.object.visible = !hidden && this._present.has(id);
+    if (this.timeline) this._apply();  // batched rigs are drawn by what the last pose pass wrote
   }
 
   /** Ids of the rigs that have data at the playhead. */
@@ -155,11 +173,15 @@ export class RigPlayer extends EventTarget {
     this.models.clear();
     this.rigInfo.clear();
     this._poses.clear();
+    this._posedAt.clear();
     this._present = new Set();
+    if (this._humanoids) { this._humanoids.beginFrame(); this._humanoids.endFrame(); }
   }
 
   dispose() {
     this.closeSource();
+    if (this._humanoids) this._humanoids.dispose();
+    this._humanoids = null;
     if (this._ownsLoader) this.loader.dispose();
   }
 
@@ -170,42 +192,74 @@ export class RigPlayer extends EventTarget {
     return Math.min(Math.max(frame, start), end);
   }
 
-  // Where the playhead goes next: {frame, ended}. Recorded sources loop or end; live ones never
-  // pass their newest frame, and a live stream that has ended stops at its end instead of looping.
+  // Where the playhead goes next: {frame, ended} (one reused object). Recorded sources loop or
+  // end; live ones never pass their newest frame, and a live stream that has ended stops at its
+  // end instead of looping.
   _wrapped(frame) {
-    const start = this.startFrame, end = this.endFrame;
-    if (start === null) return { frame, ended: false };
-    if (this.isLive) return { frame: Math.min(frame, end), ended: false };
-    if (frame <= end) return { frame, ended: false };
-    if (this.loop && end > start && this.timeline.type !== 'live') return { frame: start + ((frame - start) % (end - start + 1)), ended: false };
-    return { frame: end, ended: true };
+    const start = this.startFrame, end = this.endFrame, out = this._wrap;
+    out.frame = frame;
+    out.ended = false;
+    if (start === null || (!this.isLive && frame <= end)) return out;
+    if (this.isLive) out.frame = Math.min(frame, end);
+    else if (this.loop && end > start && this.timeline.type !== 'live') out.frame = start + ((frame - start) % (end - start + 1));
+    else { out.frame = end; out.ended = true; }
+    return out;
   }
 
-  // Poses every rig that has data at the playhead; hides the others.
+  // Poses every rig that has data at the playhead; hides the others. One pass, no allocation:
+  // each rig is sampled into its pose buffer and posed (a humanoid straight into the batch's
+  // bone texture); the present set is rebuilt only when it changed.
   _apply() {
-    const timeline = this.timeline;
-    const f0 = Math.floor(this.frame);
-    const t = this.frame - f0;
-    const present = timeline.rigsAt(f0);
-    const visible = new Set();
-    for (const [id, a] of present) {
-      const model = this._modelFor(id, a.rig);
-      if (!model) continue;
-      const b = t > 0 ? timeline.lookup(id, f0 + 1) : null;
-      const pose = this._poseBuffer(id, a.rig);
-      if (b) samplePair(a.rig, a.index, b.rig, b.index, t, pose);
-      else samplePair(a.rig, a.index, a.rig, a.index, 0, pose);
-      pose.frame = this.frame;
-      model.setPose(pose);
-      model.object.visible = !this._hidden.has(id);
-      visible.add(id);
+    this._frameStamp++;
+    this._posedCount = 0;
+    this._presenceChanged = false;
+    if (this._humanoids) this._humanoids.beginFrame();
+    this.timeline.forEachRigAt(Math.floor(this.frame), this._visitRig);
+    if (this._humanoids) this._humanoids.endFrame();
+    if (this._presenceChanged || this._posedCount !== this._present.size) this._updatePresent();
+    this._emitTimeUpdate();
+  }
+
+  // 'timeupdate' with one reused Event, unless a listener caused this pass while it is dispatched.
+  _emitTimeUpdate() {
+    if (this._inTimeUpdate) { this.dispatchEvent(new Event('timeupdate')); return; }
+    this._inTimeUpdate = true;
+    try { this.dispatchEvent(this._timeUpdate); } finally { this._inTimeUpdate = false; }
+  }
+
+  // One rig of _apply: rig has data at frame index `index` (the playhead's whole frame).
+  _poseRig(rig, index) {
+    const id = rig.id;
+    const model = this._modelFor(id, rig);
+    if (!model) return;
+    this._posedAt.set(id, this._frameStamp);
+    this._posedCount++;
+    if (!this._present.has(id)) this._presenceChanged = true;
+    const f0 = Math.floor(this.frame), t = this.frame - f0;
+    const pose = this._poseBuffer(id, rig);
+    let next = null;
+    if (t > 0) {
+      if (index + 1 <= rig.endFrame - rig.startFrame) { next = this._next; next.rig = rig; next.index = index + 1; }
+      else next = this.timeline.lookup(id, f0 + 1, this._next);
     }
-    for (const [id, model] of this.models) if (!visible.has(id)) model.object.visible = false;
-    if (!sameSet(visible, this._present)) {
-      this._present = visible;
-      this.dispatchEvent(new Event('rigschange'));
+    if (next) samplePair(rig, index, next.rig, next.index, t, pose);
+    else samplePair(rig, index, rig, index, 0, pose);
+    pose.frame = this.frame;
+    model.object.visible = !this._hidden.has(id);  // before setPose: a batched rig is drawn by it
+    model.setPose(pose);
+  }
+
+  // The rigs posed this frame become the present set; the others are hidden ('rigschange').
+  _updatePresent() {
+    const stamp = this._frameStamp;
+    const present = new Set();
+    for (const [id, model] of this.models) {
+      if (this._posedAt.get(id) === stamp) present.add(id);
+      else model.object.visible = false;
     }
-    this.dispatchEvent(new Event('timeupdate'));
+    if (sameSet(present, this._present)) return;
+    this._present = present;
+    this.dispatchEvent(new Event('rigschange'));
   }
 
   _poseBuffer(id, rig) {
@@ -231,13 +285,24 @@ export class RigPlayer extends EventTarget {
         this._rigLimitReported = true;
         return null;
       }
-      model = createRigModel(rig, this.modelOptions(rig));
+      model = this._createModel(rig);
       this.models.set(id, model);
       this.rigInfo.set(id, { id, type: rig.type, name: rig.name, numRot: rig.numRot, numOff: rig.numOff });
-      this.parent.add(model.object);
       this.dispatchEvent(new CustomEvent('rigadded', { detail: { id, model } }));
     }
     return model;
+  }
+
+  // Humanoids are handles of the one batch; balls and other rigs are scene objects of their own.
+  _createModel(rig) {
+    const options = this.modelOptions(rig);
+    if (!isHumanoidRig(rig)) {
+      const model = createRigModel(rig, options);
+      this.parent.add(model.object);
+      return model;
+    }
+    if (!this._humanoids) this._humanoids = new HumanoidBatch(this.parent, { maxRigs: this.maxRigs });
+    return this._humanoids.create(rig, options);
   }
 
   _registerRigs(segment) {
@@ -258,6 +323,7 @@ export class RigPlayer extends EventTarget {
       this.models.delete(id);
       this.rigInfo.delete(id);
       this._poses.delete(id);
+      this._posedAt.delete(id);
       this.dispatchEvent(new CustomEvent('rigremoved', { detail: { id } }));
     }
   }

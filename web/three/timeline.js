@@ -45,6 +45,8 @@ export class SegmentTimeline extends EventTarget {
     this.url = null;
     this.liveEdgeTime = 0;
     this._byUrl = new Map();
+    this._frameEntries = [];   // scratch of forEachRigAt and lookup (no allocation per frame)
+    this._lookupEntries = [];
     this._pollTimer = null;
     this._eventSource = null;
     this._closed = false;
@@ -80,7 +82,7 @@ export class SegmentTimeline extends EventTarget {
   get startFrame() { return this.entries.length ? this.entries[0].startFrame : null; }
   get endFrame() {
     let end = null;
-    for (const e of this.entries) if (end === null || e.endFrame > end) end = e.endFrame;
+    for (let i = 0; i < this.entries.length; i++) if (end === null || this.entries[i].endFrame > end) end = this.entries[i].endFrame;
     return end;
   }
 
@@ -99,39 +101,65 @@ export class SegmentTimeline extends EventTarget {
     return out;
   }
 
-  /** Entries whose frame range contains `frame`. */
+  /** Entries whose frame range contains `frame`, oldest first. */
   entriesAt(frame) {
+    const out = [];
+    this._entriesInto(frame, out);
+    return out;
+  }
+
+  // entriesAt into the first n places of the scratch array `out` (n returned; the rest is stale):
+  // nothing is allocated once the scratch holds maxOverlap entries.
+  _entriesInto(frame, out) {
     const list = this.entries;
     let lo = 0, hi = list.length - 1, last = -1;
     while (lo <= hi) {                       // last entry with startFrame <= frame
       const mid = (lo + hi) >> 1;
       if (list[mid].startFrame <= frame) { last = mid; lo = mid + 1; } else hi = mid - 1;
     }
-    const out = [];
-    for (let i = last; i >= 0 && last - i < this.maxOverlap; i--) if (list[i].endFrame >= frame) out.unshift(list[i]);
-    return out;
+    let n = 0;
+    for (let i = last; i >= 0 && last - i < this.maxOverlap; i--) if (list[i].endFrame >= frame) out[n++] = list[i];
+    for (let a = 0, b = n - 1; a < b; a++, b--) { const e = out[a]; out[a] = out[b]; out[b] = e; }
+    return n;
   }
 
-  /** Where rig `id` has data at integer `frame`: {rig, index} from a decoded segment, else null. */
-  lookup(id, frame) {
-    for (const e of this.entriesAt(frame)) {
-      if (e.status !== 'ready') continue;
-      const rig = e.rigs.get(id);
-      if (rig && frame >= rig.startFrame && frame <= rig.endFrame) { e.lastUsed = performance.now(); return { rig, index: frame - rig.startFrame }; }
+  /** Where rig `id` has data at integer `frame`: {rig, index} from a decoded segment (written
+   *  into `out` when given: no allocation), else null. */
+  lookup(id, frame, out = {}) {
+    const entries = this._lookupEntries, n = this._entriesInto(frame, entries);
+    for (let i = 0; i < n; i++) {
+      const hit = readyRigAt(entries[i], id, frame);
+      if (!hit) continue;
+      entries[i].lastUsed = performance.now();
+      out.rig = hit;
+      out.index = frame - hit.startFrame;
+      return out;
     }
     return null;
+  }
+
+  /** Calls visit(rig, index) for every rig with data at integer `frame`, each id once (from the
+   *  oldest segment holding it, as rigsAt does), allocating nothing: the player's frame loop. */
+  forEachRigAt(frame, visit) {
+    const entries = this._frameEntries, n = this._entriesInto(frame, entries);
+    const now = performance.now();
+    for (let e = 0; e < n; e++) {
+      const entry = entries[e];
+      if (entry.status !== 'ready') continue;
+      entry.lastUsed = now;
+      const rigs = entry.rigList;
+      for (let r = 0; r < rigs.length; r++) {
+        const rig = rigs[r];
+        if (frame < rig.startFrame || frame > rig.endFrame || heldEarlier(entries, e, rig.id, frame)) continue;
+        visit(rig, frame - rig.startFrame);
+      }
+    }
   }
 
   /** Every rig with data at integer `frame`: Map id -> {rig, index}. */
   rigsAt(frame) {
     const out = new Map();
-    for (const e of this.entriesAt(frame)) {
-      if (e.status !== 'ready') continue;
-      e.lastUsed = performance.now();
-      for (const [id, rig] of e.rigs) {
-        if (!out.has(id) && frame >= rig.startFrame && frame <= rig.endFrame) out.set(id, { rig, index: frame - rig.startFrame });
-      }
-    }
+    this.forEachRigAt(frame, (rig, index) => out.set(rig.id, { rig, index }));
     return out;
   }
 
@@ -156,7 +184,9 @@ export class SegmentTimeline extends EventTarget {
 
   /** Is every segment that covers `frame` settled (decoded, failed or absent)? */
   isSettled(frame) {
-    return this.entriesAt(frame).every((e) => e.status === 'ready' || e.status === 'error');
+    const entries = this._lookupEntries, n = this._entriesInto(frame, entries);
+    for (let i = 0; i < n; i++) if (entries[i].status !== 'ready' && entries[i].status !== 'error') return false;
+    return true;
   }
 
   /** Resolves when the segments covering `frame` are settled (loads them first). */
@@ -174,7 +204,19 @@ export class SegmentTimeline extends EventTarget {
     const from = frame - (this.live ? 0 : this.behindSeconds) * this.fps; // live never seeks back
     const to = frame + this.aheadSeconds * this.fps;
     const now = performance.now();
-    let loading = this.entries.filter((e) => e.status === 'loading').length;
+    // Called every frame: nothing is allocated unless an entry in the window is waiting to load.
+    let loading = 0, waiting = false;
+    for (let i = 0; i < this.entries.length; i++) {
+      const e = this.entries[i];
+      if (e.status === 'loading') loading++;
+      else if (e.status === 'idle' && e.retryAt <= now && !e.shadowed && e.endFrame >= from && e.startFrame <= to) waiting = true;
+    }
+    if (waiting && loading < this.concurrency) this._loadWindow(frame, from, to, now, loading);
+    if (this.live) this._trimLiveEntries(from);
+  }
+
+  // Starts loads of the most needed idle entries of [from, to], up to the concurrency.
+  _loadWindow(frame, from, to, now, loading) {
     for (const e of this._windowEntries(frame, from, to)) {
       if (loading >= this.concurrency) break;
       if (e.status !== 'idle' || e.retryAt > now) continue;
@@ -182,14 +224,13 @@ export class SegmentTimeline extends EventTarget {
       loading++;
       this._load(e);
     }
-    if (this.live) this._trimLiveEntries(from);
   }
 
   /** Stops polling and push, forgets cached segments. */
   close() {
     this._closed = true;
     this._stopLive();
-    for (const e of this.entries) { e.segment = null; e.rigs = new Map(); }
+    for (const e of this.entries) forgetSegment(e);
     this.dispatchEvent(new Event('settled'));
   }
 
@@ -232,8 +273,7 @@ export class SegmentTimeline extends EventTarget {
 
   _evict(entry) {
     entry.status = 'idle';
-    entry.segment = null;
-    entry.rigs = new Map();
+    forgetSegment(entry);
     this.dispatchEvent(new CustomEvent('evicted', { detail: { url: entry.url } }));
     this.dispatchEvent(new Event('buffered'));
   }
@@ -294,6 +334,7 @@ export class SegmentTimeline extends EventTarget {
     entry.segment = segment;
     entry.rigs = new Map();
     for (const rig of segment.rigs) if (!entry.rigs.has(rig.id)) entry.rigs.set(rig.id, rig);
+    entry.rigList = [...entry.rigs.values()];
     entry.lastUsed = performance.now();
     if (!this._fpsFromManifest && segment.fps > 0) this.fps = segment.fps;
     this.dispatchEvent(new CustomEvent('segmentloaded', { detail: { url: entry.url, segment } }));
@@ -325,7 +366,7 @@ export class SegmentTimeline extends EventTarget {
   _addEntry({ url, startFrame, endFrame }) {
     let entry = this._byUrl.get(url);
     if (entry) return entry;
-    entry = { url, startFrame, endFrame, status: 'idle', segment: null, rigs: new Map(), error: null, lastUsed: 0, retries: 0, retryAt: 0, shadowed: false };
+    entry = { url, startFrame, endFrame, status: 'idle', segment: null, rigs: new Map(), rigList: [], error: null, lastUsed: 0, retries: 0, retryAt: 0, shadowed: false };
     this._byUrl.set(url, entry);
     const list = this.entries;
     let i = list.length;
@@ -450,7 +491,7 @@ export class SegmentTimeline extends EventTarget {
   // may reuse the old names, which caches hold as immutable: from now on they are revalidated.
   _restart(m, reason) {
     const previousEndFrame = this._manifestEndFrame;
-    for (const e of this.entries) { e.segment = null; e.rigs = new Map(); }
+    for (const e of this.entries) forgetSegment(e);
     this.entries = [];
     this._byUrl.clear();
     this._manifestEndFrame = null;
@@ -475,4 +516,24 @@ function distance(entry, frame) {
   if (frame < entry.startFrame) return entry.startFrame - frame + 0.5;
   if (frame > entry.endFrame) return 4 * (frame - entry.endFrame) + 1;
   return 0;
+}
+
+// A decoded entry's segment and rig index dropped (evicted, closed, restarted).
+function forgetSegment(entry) {
+  entry.segment = null;
+  entry.rigs = new Map();
+  entry.rigList = [];
+}
+
+// Rig `id` of a ready entry when it has data at `frame`, else null.
+function readyRigAt(entry, id, frame) {
+  if (entry.status !== 'ready') return null;
+  const rig = entry.rigs.get(id);
+  return rig && frame >= rig.startFrame && frame <= rig.endFrame ? rig : null;
+}
+
+// Does an entry before entries[e] hold rig `id` at `frame` (it then wins)?
+function heldEarlier(entries, e, id, frame) {
+  for (let k = 0; k < e; k++) if (readyRigAt(entries[k], id, frame)) return true;
+  return false;
 }
