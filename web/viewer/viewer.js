@@ -4,8 +4,9 @@
 // (docs/player.md: ready, seek, pause, play, state).
 import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { CSS2DRenderer, CSS2DObject } from 'three/addons/renderers/CSS2DRenderer.js';
+import { CSS2DRenderer } from 'three/addons/renderers/CSS2DRenderer.js';
 import { RigPlayer } from '../three/index.js';
+import { NearestLabels, DEFAULT_LABEL_COUNT } from './labels.js';
 
 const DEFAULT_SRC = '/examples/data/recorded/manifest.json';
 const params = new URLSearchParams(location.search);
@@ -86,9 +87,10 @@ function addPitch() {
 const player = new RigPlayer({ parent: scene, loop: params.get('loop') !== '0',
   timeline: params.has('cache') ? { maxCachedSegments: Number(params.get('cache')) } : {},
   targetLatency: params.has('latency') ? Number(params.get('latency')) : null,
-  staleSeconds: params.has('stale') ? Number(params.get('stale')) : null });
+  staleSeconds: params.has('stale') ? Number(params.get('stale')) : null,
+  ...(params.has('maxrigs') ? { maxRigs: Number(params.get('maxrigs')) } : {}) });
 player.setSpeed(Number(params.get('speed') || 1));
-const labels = new Map(); // rig id -> CSS2DObject
+const labels = new NearestLabels(scene, player, params.has('labels') ? Number(params.get('labels')) : DEFAULT_LABEL_COUNT);
 
 // The error banner: one line per distinct message, a repeat adds a count to its line (a failing
 // manifest poll is one line, not one per poll). At most MAX_ERROR_LINES lines. When full, a new
@@ -171,8 +173,7 @@ function addRigToList(id, model) {
   box.addEventListener('change', () => { player.setRigHidden(id, !box.checked); });
   const swatch = document.createElement('span');
   swatch.className = 'swatch';
-  const material = model.mesh && model.mesh.material;
-  swatch.style.background = material && material.color && model.kind !== 'ball' ? `#${material.color.getHexString()}` : '#fff';
+  swatch.style.background = model.color && model.kind !== 'ball' ? `#${model.color.getHexString()}` : '#fff';
   const name = document.createElement('span');
   name.className = 'name';
   name.textContent = info.name || id;
@@ -188,13 +189,6 @@ function addRigToList(id, model) {
   $('camera-mode').appendChild(option);
   // ?follow=ID (the dashboard's "follow in 3D" link): follow that rig once it appears.
   if (params.get('follow') === id && !followedFromUrl) { followedFromUrl = true; $('camera-mode').value = id; setCameraMode(id); }
-  const div = document.createElement('div');
-  div.className = 'rig-label';
-  div.textContent = info.name || id;
-  const label = new CSS2DObject(div);
-  label.name = `label:${id}`;
-  scene.add(label);
-  labels.set(id, label);
   uiDirty = true;
 }
 
@@ -203,8 +197,6 @@ function removeRig(id) {
   if (li) li.remove();
   const option = $('camera-mode').querySelector(`option[value="${CSS.escape(id)}"]`);
   if (option) option.remove();
-  const label = labels.get(id);
-  if (label) { label.element.remove(); label.removeFromParent(); labels.delete(id); }
   if (cameraMode === id) setCameraMode('orbit');
 }
 
@@ -219,25 +211,23 @@ function setCameraMode(mode) {
 $('camera-mode').addEventListener('change', (e) => setCameraMode(e.target.value));
 
 const anchor = new THREE.Vector3();
+const followDelta = new THREE.Vector3();
+const SUN_OFFSET = new THREE.Vector3(20, 40, 15);
+const labelsToggle = $('labels-toggle');
+// Per frame, allocation-free: labels for the followed and the nearest rigs, the follow camera.
 function updateLabelsAndFollow() {
-  const show = $('labels-toggle').checked;
-  for (const [id, label] of labels) {
-    const model = player.models.get(id);
-    const visible = show && model && model.object.visible;
-    label.visible = !!visible;
-    if (visible) model.labelAnchor(label.position);
-  }
+  labels.update(camera, cameraMode, labelsToggle.checked);
   const followed = player.models.get(cameraMode);
   if (followed && followed.object.visible) {
     followed.labelAnchor(anchor);
     anchor.y = 0;
-    const delta = anchor.clone().sub(lastFollow);
-    camera.position.add(delta);
-    controls.target.add(delta);
+    followDelta.subVectors(anchor, lastFollow);
+    camera.position.add(followDelta);
+    controls.target.add(followDelta);
     lastFollow.copy(anchor);
   }
   sun.target.position.copy(controls.target);
-  sun.position.copy(controls.target).add(new THREE.Vector3(20, 40, 15));
+  sun.position.copy(controls.target).add(SUN_OFFSET);
 }
 
 // Frames the camera on every rig present (once, after loading).
@@ -398,6 +388,10 @@ const api = {
     stalledFor: player.liveState.stalledFor, push: !!(player.timeline && player.timeline.pushConnected), badge: $('live').hidden ? null : $('live-text').textContent }),
   buffered: () => (player.timeline ? player.timeline.bufferedRanges() : []),
   cachedSegments: () => (player.timeline ? player.timeline.cachedCount : 0),
+  /** The last frame's renderer.info.render ({calls, triangles, ...}) and the labelled rig ids. */
+  renderInfo: () => ({ ...renderer.info.render }),
+  labelled: () => labels.labelled(),
+  cameraPosition: () => camera.position.toArray(),
   player,
 };
 window.rigstreamViewer = api;
