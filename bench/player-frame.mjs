@@ -28,6 +28,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { CHROMIUM_ARGS } from '../tests/browser/support.mjs';  // the browser tests' flags (SwiftShader)
 
 const here = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
@@ -52,9 +53,6 @@ if (!Number.isInteger(ROUNDS) || ROUNDS < 1 || ROUNDS > 20) usage('--rounds must
 const SECONDS = 3;            // of simulated play per source: looped while measuring
 const TOTAL_SECONDS = 1500;   // the whole run is bounded
 const CHROMIUM = process.env.RIGSTREAM_CHROMIUM || '/usr/bin/chromium';
-const CHROMIUM_ARGS = ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
-  '--disable-component-update', '--disable-sync', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-  '--enable-precise-memory-info'];
 
 const variants = [{ name: 'after', root: here }];
 if (before) variants.unshift({ name: 'before', root: path.resolve(before) });
@@ -174,11 +172,12 @@ async function openScene(page, src, maxRigs) {
 }
 
 // Bytes allocated by `frames` player.update() calls, from the sampling heap profiler (objects of
-// every size are sampled about once per 64 bytes; what the profile attributes to any function).
+// every size are sampled about once per 64 bytes; what the profile attributes to any function),
+// after 500 calls more of warm-up.
 async function allocatedBytes(page, frames) {
   const cdp = await page.context().newCDPSession(page);
   await cdp.send('HeapProfiler.enable');
-  await page.evaluate((n) => window.benchUpdateOnly(n), 10);
+  await page.evaluate((n) => window.benchUpdateOnly(n), 500);  // optimised code: V8's interpreter boxes numbers
   await cdp.send('HeapProfiler.collectGarbage');
   await cdp.send('HeapProfiler.startSampling', { samplingInterval: 64, includeObjectsCollectedByMajorGC: true, includeObjectsCollectedByMinorGC: true });
   await page.evaluate((n) => window.benchUpdateOnly(n), frames);
