@@ -84,11 +84,16 @@ function addPitch() {
 }
 
 // --- player
+// ?maxrigs=N: a whole number from 1 to 100000, else the player's default.
+function maxRigsParam() {
+  const n = Number(params.get('maxrigs'));
+  return Number.isInteger(n) && n >= 1 && n <= 100000 ? n : null;
+}
 const player = new RigPlayer({ parent: scene, loop: params.get('loop') !== '0',
   timeline: params.has('cache') ? { maxCachedSegments: Number(params.get('cache')) } : {},
   targetLatency: params.has('latency') ? Number(params.get('latency')) : null,
   staleSeconds: params.has('stale') ? Number(params.get('stale')) : null,
-  ...(params.has('maxrigs') ? { maxRigs: Number(params.get('maxrigs')) } : {}) });
+  ...(maxRigsParam() ? { maxRigs: maxRigsParam() } : {}) });
 player.setSpeed(Number(params.get('speed') || 1));
 const labels = new NearestLabels(scene, player, params.has('labels') ? Number(params.get('labels')) : DEFAULT_LABEL_COUNT);
 
