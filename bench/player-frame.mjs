@@ -23,12 +23,12 @@
 //   --frames  frames per window (default: 6000 / players, between 20 and 200)
 //   --cli     the rigstream binary (default build/rigstream)
 // Results and how they were made: bench/README.md, "The three.js player with many rigs".
-import { execFileSync, spawn } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { CHROMIUM_ARGS } from '../tests/browser/support.mjs';  // the browser tests' flags (SwiftShader)
+import { CHROMIUM_ARGS, describeCheckout, startServerProcess } from '../tests/browser/support.mjs';  // the browser tests' flags (SwiftShader)
 
 const here = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
@@ -69,7 +69,7 @@ const browsers = [];
 const data = fs.mkdtempSync(path.join(os.tmpdir(), 'rigstream-player-frame-'));
 async function stopAll() {
   for (const b of browsers.splice(0)) await Promise.race([b.close().catch(() => {}), new Promise((r) => setTimeout(r, 10000))]);
-  for (const s of servers.splice(0)) if (s.exitCode === null && s.signalCode === null) s.kill('SIGTERM');
+  for (const s of servers.splice(0)) await s.stop();
   fs.rmSync(data, { recursive: true, force: true });
 }
 const deadline = setTimeout(async () => {
@@ -78,33 +78,11 @@ const deadline = setTimeout(async () => {
   process.exit(1);
 }, TOTAL_SECONDS * 1000);
 for (const signal of ['SIGINT', 'SIGTERM']) process.on(signal, async () => { await stopAll(); process.exit(130); });
-process.on('exit', () => { for (const s of servers) s.kill('SIGKILL'); });
 
-function startServer(root) {
-  return new Promise((resolve, reject) => {
-    const server = spawn(process.execPath, [path.join(root, 'web', 'server', 'main.mjs'), '--no-live', '--host', '127.0.0.1',
-      '--port', '0', '--data', data, '--cli', cli], { stdio: ['ignore', 'pipe', 'pipe'] });
-    servers.push(server);
-    let out = '', err = '';
-    const timer = setTimeout(() => reject(new Error(`the server of ${root} did not start in 20 s: ${err}`)), 20000);
-    server.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = /(http:\/\/127\.0\.0\.1:\d+)\//.exec(out);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    server.stderr.on('data', (chunk) => { err += chunk; });
-    server.on('exit', (code, signal) => { clearTimeout(timer); reject(new Error(`the server of ${root} exited (${signal || code}): ${err}`)); });
-  });
-}
-
-function describeCheckout(dir) {
-  try {
-    const head = execFileSync('git', ['-C', dir, 'rev-parse', '--short', 'HEAD'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] }).trim();
-    const dirty = execFileSync('git', ['-C', dir, 'status', '--porcelain', '--untracked-files=no'], { encoding: 'utf8' }).trim();
-    return `${head}${dirty ? ' + uncommitted changes' : ''}`;
-  } catch {
-    return 'not a git checkout';
-  }
+async function startServer(root) {
+  const server = await startServerProcess(['--data', data], { checkout: root, cliPath: cli, timeoutMs: 20000 });
+  servers.push(server);
+  return server.base;
 }
 
 // A simulated recording of `players` players: the folder under the servers' /examples/data/.

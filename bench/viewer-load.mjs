@@ -23,12 +23,12 @@
 //   --json   also write the results as JSON to FILE
 // Chromium: /usr/bin/chromium, or RIGSTREAM_CHROMIUM. Everything started here is stopped at the end;
 // the whole run is bounded (5 minutes).
-import { execFileSync, spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { gzipSync } from 'node:zlib';
+import { describeCheckout, startServerProcess } from '../tests/browser/support.mjs';
 
 const here = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
@@ -86,14 +86,7 @@ async function stopAll() {
     context = null;
     await Promise.race([c.close().catch(() => {}), new Promise((r) => setTimeout(r, 10000))]);
   }
-  if (server && server.exitCode === null && server.signalCode === null) {
-    const s = server;
-    const exited = new Promise((r) => s.once('exit', r));
-    s.kill('SIGTERM');
-    const timer = setTimeout(() => s.kill('SIGKILL'), 5000);
-    await exited;
-    clearTimeout(timer);
-  }
+  if (server) await server.stop();
   server = null;
   if (profile) { fs.rmSync(profile, { recursive: true, force: true }); profile = null; }
 }
@@ -103,32 +96,10 @@ const deadline = setTimeout(async () => {
   process.exit(1);
 }, TOTAL_SECONDS * 1000);
 for (const signal of ['SIGINT', 'SIGTERM']) process.on(signal, async () => { await stopAll(); process.exit(130); });
-process.on('exit', () => { if (server) server.kill('SIGKILL'); });
 
-function startServer() {
-  return new Promise((resolve, reject) => {
-    server = spawn(process.execPath, [path.join(root, 'web', 'server', 'main.mjs'), '--no-live',
-      '--host', '127.0.0.1', '--port', String(port), '--cli', cli], { stdio: ['ignore', 'pipe', 'pipe'] });
-    let out = '', err = '';
-    const timer = setTimeout(() => reject(new Error(`the server did not start in 20 s: ${err}`)), 20000);
-    server.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = /(http:\/\/127\.0\.0\.1:\d+)\//.exec(out);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    server.stderr.on('data', (chunk) => { err += chunk; });
-    server.on('exit', (code, signal) => { clearTimeout(timer); reject(new Error(`the server exited (${signal || code}): ${err}`)); });
-  });
-}
-
-function describeCheckout(dir) {
-  try {
-    const head = execFileSync('git', ['-C', dir, 'rev-parse', '--short', 'HEAD'], { encoding: 'utf8' }).trim();
-    const dirty = execFileSync('git', ['-C', dir, 'status', '--porcelain', '--untracked-files=no'], { encoding: 'utf8' }).trim();
-    return `${head}${dirty ? ' + uncommitted changes' : ''}`;
-  } catch {
-    return 'not a git checkout';
-  }
+async function startServer() {
+  server = await startServerProcess([], { checkout: root, cliPath: cli, port, timeoutMs: 20000 });
+  return server.base;
 }
 
 function category(pathname) {

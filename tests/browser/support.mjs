@@ -1,7 +1,7 @@
 // Shared helpers of the browser tests: fixtures made with the real native CLI (`rigstream encode`
 // / `dump`), a rigstream server on an ephemeral port, Debian's Chromium through playwright-core,
 // and forward kinematics written here from docs/skeleton.md (independent of the player's code).
-import { spawnSync } from 'node:child_process';
+import { execFileSync, spawnSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -297,14 +297,15 @@ export function concatDumps(dumps) {
 }
 
 /**
- * Runs the real `npm start` server (web/server/main.mjs) on a free loopback port, without the
- * live simulator, with `args` added. Resolves {base, stdout, stderr (lines so far, each with
- * the time it arrived), stop()} once it listens; stop() sends SIGTERM and waits for the exit.
+ * Runs the real `npm start` server (web/server/main.mjs) on a loopback port (default: a free one),
+ * without the live simulator, with `args` added. Resolves {base, stdout, stderr (lines so far,
+ * each with the time it arrived), stop()} once it listens; stop() sends SIGTERM and waits for the
+ * exit. `checkout` runs another checkout's server (the benches compare two), `cliPath` another CLI.
  */
-export async function startServerProcess(args, { timeoutMs = 30000 } = {}) {
+export async function startServerProcess(args, { timeoutMs = 30000, checkout = root, cliPath = cli, port = 0 } = {}) {
   const { spawn } = await import('node:child_process');
-  const child = spawn(process.execPath, [path.join(root, 'web', 'server', 'main.mjs'), '--port', '0', '--no-live', '--cli', cli, ...args],
-    { stdio: ['ignore', 'pipe', 'pipe'] });
+  const child = spawn(process.execPath, [path.join(checkout, 'web', 'server', 'main.mjs'), '--host', '127.0.0.1',
+    '--port', String(port), '--no-live', '--cli', cliPath, ...args], { stdio: ['ignore', 'pipe', 'pipe'] });
   const killAtExit = () => child.kill('SIGKILL');
   process.on('exit', killAtExit);
   const stdout = [], stderr = [];
@@ -336,5 +337,16 @@ export async function startServerProcess(args, { timeoutMs = 30000 } = {}) {
       throw new Error(`server did not start (${child.exitCode ?? 'timeout'}): ${stderr.map((l) => l.line).join('\n')}`);
     }
     await new Promise((resolve) => setTimeout(resolve, 50));
+  }
+}
+
+/** "abc1234" or "abc1234 + uncommitted changes": which code a benchmark measured. */
+export function describeCheckout(dir) {
+  try {
+    const git = (...args) => execFileSync('git', ['-C', dir, ...args], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] }).trim();
+    const dirty = git('status', '--porcelain', '--untracked-files=no');
+    return `${git('rev-parse', '--short', 'HEAD')}${dirty ? ' + uncommitted changes' : ''}`;
+  } catch {
+    return 'not a git checkout';
   }
 }
