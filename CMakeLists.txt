@@ -46,7 +46,7 @@ target_include_directories(rigstream_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/in
                                           PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(rigstream_core PUBLIC rigstream_simdjson)
 target_compile_options(rigstream_core PRIVATE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
-# The zfp block kernel (src/zfp/simd.h): SIMD where the target has SSE2, NEON or WASM SIMD, unless
+# The zfp block kernel (src/simd/simd.h): SIMD where the target has SSE2, NEON or WASM SIMD, unless
 # forced to the scalar one. Native builds hold both kernels either way (rigstream::zfp::Kernel).
 option(RIGSTREAM_ZFP_SCALAR "Make the scalar zfp kernel the default one" OFF)
 if(RIGSTREAM_ZFP_SCALAR)

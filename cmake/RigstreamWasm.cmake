@@ -30,7 +30,7 @@ set(RIGSTREAM_WASM_COMPILE_FLAGS -fno-exceptions -fno-rtti ${RIGSTREAM_WASM_ISA_
 foreach(lib rigstream_core rigstream_simdjson)
   target_compile_options(${lib} PRIVATE ${RIGSTREAM_WASM_COMPILE_FLAGS})
 endforeach()
-# Each module holds one zfp kernel: the WASM SIMD one (src/zfp/simd.h) with -msimd128, the scalar
+# Each module holds one zfp kernel: the WASM SIMD one (src/simd/simd.h) with -msimd128, the scalar
 # one without. Native builds hold both, for the tests.
 target_compile_definitions(rigstream_core PRIVATE RIGSTREAM_ZFP_ONE_KERNEL)
 # simdjson warns that wasm32 is not 64-bit; its portable fallback kernel is what we want.

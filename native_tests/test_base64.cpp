@@ -1,6 +1,7 @@
 // Base64 decoding (src/base64): RFC 4648 vectors, round trips, and every kind of malformed text.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 #include <string>
@@ -173,4 +174,75 @@ TEST_CASE("base64 itself still rejects every NUL, trailing ones included", "[bas
   const std::string nul_after = std::string("Zm8=") + '\0';
   error = base64::decode(nul_after.data(), nul_after.size(), out);
   CHECK(error.message == "base64 length 5 is not a multiple of 4");
+}
+
+namespace {
+
+// Both kernels on `text`: the same error (code and message) or the same bytes.
+void check_kernels_agree(const std::string& text) {
+  const size_t capacity = text.size() / 4 * 3;
+  std::vector<uint8_t> simd(capacity + 16, 0xcc), scalar(capacity + 16, 0xcc);
+  size_t simd_written = 0, scalar_written = 0;
+  const rigstream::Error a = base64::decode(text.data(), text.size(), simd.data(), capacity,
+                                            simd_written, base64::Kernel::automatic);
+  const rigstream::Error b = base64::decode(text.data(), text.size(), scalar.data(), capacity,
+                                            scalar_written, base64::Kernel::scalar);
+  CAPTURE(text.size(), a.message, b.message);
+  REQUIRE(a.code == b.code);
+  REQUIRE(a.message == b.message);
+  REQUIRE(simd_written == scalar_written);
+  REQUIRE(std::equal(simd.begin(), simd.begin() + simd_written, scalar.begin()));
+  // Nothing written past the decoded bytes (the buffer is shared by many payloads).
+  for (size_t i = simd_written; a.code == ErrorCode::ok && i < simd.size(); ++i) REQUIRE(simd[i] == 0xcc);
+}
+
+}  // namespace
+
+TEST_CASE("the SIMD and scalar base64 kernels agree on valid and corrupted text of every length",
+          "[base64]") {
+  if (!base64::simd_available()) WARN("this build has no SIMD base64 kernel: both runs are scalar");
+  std::mt19937 rng(20261220);
+  const char special[] = {'=', '+', '/', '\0', ' ', '-', '_', '\n', '\x7f', '\x80', '\xff', 'A', 'z', '9', '@', '[', '`', '{'};
+  for (size_t length = 0; length <= 600; ++length) {
+    std::vector<uint8_t> data(length);
+    for (auto& b : data) b = static_cast<uint8_t>(rng());
+    const std::string text = base64::encode(data.data(), data.size());
+    check_kernels_agree(text);
+    for (int damage = 0; damage < 8 && !text.empty(); ++damage) {
+      std::string bad = text;
+      for (int k = 0; k <= damage % 3; ++k) {
+        const size_t pos = rng() % bad.size();
+        bad[pos] = damage < 4 ? static_cast<char>(rng()) : special[rng() % sizeof special];
+      }
+      check_kernels_agree(bad);
+    }
+  }
+}
+
+TEST_CASE("the SIMD base64 kernel reports a bad character at every offset like the scalar one",
+          "[base64]") {
+  std::vector<uint8_t> data(100);
+  for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<uint8_t>(i * 91 + 7);
+  const std::string valid = base64::encode(data.data(), data.size());
+  for (size_t pos = 0; pos < valid.size(); ++pos) {
+    for (char bad : {'=', '\0', '.', '\x80'}) {
+      std::string text = valid;
+      text[pos] = bad;
+      check_kernels_agree(text);
+    }
+  }
+}
+
+TEST_CASE("the SIMD base64 kernel classifies every byte value in every lane like the scalar one",
+          "[base64]") {
+  std::vector<uint8_t> data(60);
+  for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<uint8_t>(i * 53 + 3);
+  const std::string valid = base64::encode(data.data(), data.size());  // 80 characters, 5 blocks
+  for (size_t pos = 16; pos < 32; ++pos) {
+    for (int value = 0; value < 256; ++value) {
+      std::string text = valid;
+      text[pos] = static_cast<char>(value);
+      check_kernels_agree(text);
+    }
+  }
 }

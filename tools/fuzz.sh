@@ -12,7 +12,7 @@
 #   FUZZ_LOG_DIR=DIR                    keep each target's libFuzzer output in DIR/<target>.log
 #
 # The zfp targets decode every stream with the default zfp kernel (SIMD: SSE2 here) and with the
-# scalar one and require the same errors and bits (src/zfp/simd.h), so both kernels are fuzzed.
+# scalar one and require the same errors and bits (src/simd/simd.h), so both kernels are fuzzed.
 #
 # Seeds: the checked-in corpus, seeds made by fuzz_seeds (the project's own encoder), and, for the
 # run only, the JSONTestSuite files and shared BVH clips cut short from ../shared/data. New corpus

@@ -23,10 +23,18 @@ size_t decoded_size(const char* text, size_t size) noexcept;
 // naming the offset. The ByteBuffer form skips zero-filling the bytes it is about to write.
 Error decode(const char* text, size_t size, std::vector<uint8_t>& out);
 Error decode(const char* text, size_t size, ByteBuffer& out);
+// The inner loop of a decode: `automatic` runs 16 characters at a time with the 128-bit vector
+// layer where the build has it (SSE2, NEON, WASM SIMD; simd_available()), `scalar` the table
+// loop only. Both accept and reject exactly the same texts, with the same errors and bytes; the
+// scalar one is the reference the tests and fuzz target compare the other with.
+enum class Kernel : uint8_t { automatic, scalar };
+bool simd_available() noexcept;
+
 // Decodes into `capacity` bytes at `out` (a buffer shared by many payloads), storing the
 // decoded size in `written` (0 after an error). Errors as above; invalid_argument when the
-// decoded bytes would not fit (text.size() / 4 * 3 always does).
-Error decode(const char* text, size_t size, uint8_t* out, size_t capacity, size_t& written);
+// decoded bytes would not fit (text.size() / 4 * 3 always does). Writes only the decoded bytes.
+Error decode(const char* text, size_t size, uint8_t* out, size_t capacity, size_t& written,
+             Kernel kernel = Kernel::automatic);
 
 // `size` without the NUL characters that end `text`. A field payload is decoded from this much
 // of its JSON string: one common base64 encoder (APR's) counts the C string's terminator in the

@@ -3,10 +3,18 @@
 // Decoding rules (docs/format.md): the length must be a multiple of 4; '=' may appear only as the
 // last one or two characters; no whitespace or other characters; the unused low bits of the last
 // data character must be zero (canonical encoding), so each byte string has exactly one text.
+//
+// Two inner loops decode the groups before the last one: the scalar table loop (the reference,
+// and what finds and reports every error) and, where the build has the vector layer
+// (src/simd/simd.h), a loop of 16 characters at a time that stops at the first block holding any
+// character outside the alphabet and hands that block to the scalar loop. So both accept and
+// reject exactly the same texts with the same errors.
 #include "rigstream/base64.h"
 
 #include <array>
 #include <cstdio>
+
+#include "simd/simd.h"
 
 namespace rigstream {
 namespace base64 {
@@ -114,6 +122,19 @@ size_t size_without_trailing_nuls(const char* text, size_t size) noexcept {
   return size;
 }
 
+#if defined(RIGSTREAM_SIMD_BYTE_LOOKUP)
+// The tables of the SIMD loop (below), with external linkage so that no compiler turns them into
+// constants (see LoopTables).
+extern uint8_t g_loop_tables[5][16];
+alignas(16) uint8_t g_loop_tables[5][16] = {
+    {0x15, 0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x13, 0x1a, 0x1b, 0x1b, 0x1b, 0x1a},
+    {0x10, 0x10, 0x01, 0x02, 0x04, 0x08, 0x04, 0x08, 0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x10},
+    {0, 16, 19, 4, 0xbf, 0xbf, 0xb9, 0xb9, 0, 0, 0, 0, 0, 0, 0, 0},  // 0, 16, 19, 4, -65, -65, -71, -71
+    {0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f, 0x0f},
+    {'/', '/', '/', '/', '/', '/', '/', '/', '/', '/', '/', '/', '/', '/', '/', '/'}};
+
+#endif
+
 namespace {
 
 Error bad_length(size_t size) {
@@ -122,12 +143,89 @@ Error bad_length(size_t size) {
   return make_error(ErrorCode::base64_invalid, "", buffer);
 }
 
+#if defined(RIGSTREAM_HAVE_SIMD)
+using Isa = simd::SimdIsa;
+
+#if defined(RIGSTREAM_SIMD_BYTE_LOOKUP)
+// Classification by nibbles, with byte lookups (the method of Muła and Lemire): the bits of
+// by_low[c & 15] & by_high[c >> 4] are all zero exactly for the 64 characters of the alphabet,
+// and shift[c >> 4] holds what to add to each range ('A'-'Z', 'a'-'z', '0'-'9', '+'), '/'
+// sharing its row with '+' but reading the one before. The tables sit in a writable array on
+// purpose: a WebAssembly engine builds each vector constant of a loop body anew on every
+// iteration, while values loaded once before the loop stay in registers.
+struct LoopTables {
+  Isa::Bytes by_low = Isa::load_bytes(g_loop_tables[0]), by_high = Isa::load_bytes(g_loop_tables[1]);
+  Isa::Bytes shift = Isa::load_bytes(g_loop_tables[2]), low_nibble = Isa::load_bytes(g_loop_tables[3]);
+  Isa::Bytes slash = Isa::load_bytes(g_loop_tables[4]);
+};
+
+// The 6-bit values of 16 characters, or false when any of them is outside the alphabet.
+RIGSTREAM_INLINE bool sextets_of(Isa::Bytes c, const LoopTables& t, Isa::Bytes& out) {
+  const Isa::Bytes high = Isa::high_nibbles(c);
+  const Isa::Bytes bad = Isa::bit_and(Isa::lookup16(t.by_low, Isa::bit_and(c, t.low_nibble)),
+                                      Isa::lookup16(t.by_high, high));
+  if (Isa::any_lanes(bad)) return false;
+  const Isa::Bytes row = Isa::add(high, Isa::equal(c, t.slash));  // '/': one row back
+  out = Isa::add(c, Isa::lookup16(t.shift, row));
+  return true;
+}
+#else
+struct LoopTables {};  // SSE2 compares against immediate constants, which x86 loads cheaply
+
+// The 6-bit values of 16 characters, or false when any of them is outside the alphabet.
+RIGSTREAM_INLINE bool sextets_of(Isa::Bytes c, const LoopTables&, Isa::Bytes& out) {
+  const auto in = [&](char first, char last) {  // signed compares: bytes >= 0x80 are in no range
+    return Isa::bit_and(Isa::greater(c, Isa::splat_bytes(static_cast<uint8_t>(first - 1))),
+                        Isa::less(c, Isa::splat_bytes(static_cast<uint8_t>(last + 1))));
+  };
+  const auto is = [&](char x) { return Isa::equal(c, Isa::splat_bytes(static_cast<uint8_t>(x))); };
+  const Isa::Bytes upper = in('A', 'Z'), lower = in('a', 'z'), digit = in('0', '9');
+  const Isa::Bytes plus = is('+'), slash = is('/');
+  if (!Isa::all_lanes(Isa::bit_or(Isa::bit_or(Isa::bit_or(upper, lower), Isa::bit_or(digit, plus)), slash)))
+    return false;
+  // What to add to each character for its value: 'A' -> 0, 'a' -> 26, '0' -> 52, '+' -> 62, '/' -> 63.
+  const auto offset = [&](Isa::Bytes mask, int add) {
+    return Isa::bit_and(mask, Isa::splat_bytes(static_cast<uint8_t>(add)));
+  };
+  const Isa::Bytes add = Isa::bit_or(Isa::bit_or(offset(upper, -'A'), offset(lower, 26 - 'a')),
+                                     Isa::bit_or(offset(digit, 52 - '0'),
+                                                 Isa::bit_or(offset(plus, 62 - '+'), offset(slash, 63 - '/'))));
+  out = Isa::add(c, add);
+  return true;
+}
+#endif
+
+// Decodes blocks of 4 groups from the start of `src` (`groups` groups, writing at most `room`
+// bytes at `dst`) until a block holds a character outside the alphabet or fewer than 16 bytes of
+// room are left (store_sextet_groups writes 16); returns the groups decoded.
+size_t decode_blocks_simd(const unsigned char* src, size_t groups, uint8_t* dst, size_t room) {
+  size_t g = 0;
+  const LoopTables tables;
+  for (; g + 4 <= groups && g / 4 * 12 + 16 <= room; g += 4) {
+    Isa::Bytes sextets;
+    if (!sextets_of(Isa::load_bytes(src + 4 * g), tables, sextets)) break;
+    Isa::store_sextet_groups(sextets, dst + g / 4 * 12);
+  }
+  return g;
+}
+#endif
+
 // Decodes a non-empty text whose length is a multiple of 4 and whose last group holds `pad`
 // '=' into `dst` (room for size / 4 * 3 - pad bytes).
-Error decode_groups(const char* text, size_t size, size_t pad, uint8_t* dst) {
+Error decode_groups(const char* text, size_t size, size_t pad, uint8_t* dst, Kernel kernel) {
   const auto* src = reinterpret_cast<const unsigned char*>(text);
   const size_t full_groups = size / 4 - 1;  // the last group may hold padding
-  for (size_t g = 0; g < full_groups; ++g, src += 4, dst += 3) {
+  size_t g = 0;
+#if defined(RIGSTREAM_HAVE_SIMD)
+  if (kernel == Kernel::automatic) {
+    g = decode_blocks_simd(src, full_groups, dst, size / 4 * 3 - pad);
+    src += 4 * g;
+    dst += 3 * g;
+  }
+#else
+  (void)kernel;
+#endif
+  for (; g < full_groups; ++g, src += 4, dst += 3) {
     const uint32_t v = group_value(src);
     if (v & kInvalid) return bad_character(text, first_bad_offset(text, g * 4, 4));
     dst[0] = static_cast<uint8_t>(v >> 16);
@@ -145,14 +243,23 @@ Error decode_into(const char* text, size_t size, Bytes& out) {
   if (size % 4 != 0) return bad_length(size);
   const size_t pad = padding_count(text, size);
   out.resize(size / 4 * 3 - pad);
-  Error e = decode_groups(text, size, pad, out.data());
+  Error e = decode_groups(text, size, pad, out.data(), Kernel::automatic);
   if (e.code != ErrorCode::ok) out.clear();
   return e;
 }
 
 }  // namespace
 
-Error decode(const char* text, size_t size, uint8_t* out, size_t capacity, size_t& written) {
+bool simd_available() noexcept {
+#if defined(RIGSTREAM_HAVE_SIMD)
+  return true;
+#else
+  return false;
+#endif
+}
+
+Error decode(const char* text, size_t size, uint8_t* out, size_t capacity, size_t& written,
+             Kernel kernel) {
   written = 0;
   if (size == 0) return {};
   if (size % 4 != 0) return bad_length(size);
@@ -160,7 +267,7 @@ Error decode(const char* text, size_t size, uint8_t* out, size_t capacity, size_
   const size_t bytes = size / 4 * 3 - pad;
   if (bytes > capacity)
     return make_error(ErrorCode::invalid_argument, "", "base64 output does not fit the buffer given");
-  Error e = decode_groups(text, size, pad, out);
+  Error e = decode_groups(text, size, pad, out, kernel);
   if (e.code == ErrorCode::ok) written = bytes;
   return e;
 }

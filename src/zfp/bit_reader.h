@@ -9,11 +9,7 @@
 #include <cstdint>
 #include <cstring>
 
-#if defined(__GNUC__)
-#define RIGSTREAM_INLINE inline __attribute__((always_inline))
-#else
-#define RIGSTREAM_INLINE inline
-#endif
+#include "simd/inline.h"
 
 namespace rigstream {
 namespace zfp {

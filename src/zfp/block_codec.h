@@ -8,10 +8,23 @@
 
 #include "zfp/bit_reader.h"
 #include "zfp/permutations.h"
-#include "zfp/simd.h"
+#include "simd/simd.h"
 
 namespace rigstream {
 namespace zfp {
+
+// The vector layer's kernels (src/simd/simd.h). The default one is SimdIsa when the target has
+// one of its instruction sets, unless RIGSTREAM_ZFP_SCALAR is defined (CMake option
+// RIGSTREAM_ZFP_SCALAR).
+using simd::ScalarIsa;
+#if defined(RIGSTREAM_HAVE_SIMD)
+using simd::SimdIsa;
+#endif
+#if defined(RIGSTREAM_HAVE_SIMD) && !defined(RIGSTREAM_ZFP_SCALAR)
+using DefaultIsa = simd::SimdIsa;
+#else
+using DefaultIsa = simd::ScalarIsa;
+#endif
 
 template <class Scalar>
 struct Traits;

@@ -1,16 +1,18 @@
-// The 128-bit vector layer under the zfp kernel (block_codec.h): two small types and the few
-// operations the kernel needs, implemented once per instruction set —
+// The project's 128-bit vector layer: a few small types and the operations its kernels need
+// (the zfp block kernel, src/zfp/block_codec.h; the base64 decoder and the JSON string scan,
+// src/base64/, src/segment/), implemented once per instruction set —
 //   SimdIsa:   SSE2 (every x86-64), NEON (AArch64 / ARMv7 with NEON), WASM SIMD (-msimd128)
 //   ScalarIsa: plain C++ with 64-bit words (every target; the reference the others must equal)
-// The kernel is written once against this interface and instantiated for one or both.
+// A kernel is written once against this interface and instantiated for one or both.
 //
 //   Planes  16 byte lanes collecting up to 8 bit planes of 16 coefficients, lane i for
 //           coefficient i, the newest plane in bit 0 (push_plane shifts the older ones up).
 //   I32x4   four 32-bit integers with wrapping add/sub, shifts, a 4x4 transpose and the
 //           conversion to float (round to nearest, as static_cast).
+//   Bytes   16 bytes (SimdIsa only): compares, masks and the sextet packing of base64; the text
+//           kernels have their own scalar reference code instead of a ScalarIsa counterpart.
 //
-// The default kernel (kDefaultIsa) is SimdIsa when the target has one of the instruction sets,
-// unless RIGSTREAM_ZFP_SCALAR is defined (CMake option RIGSTREAM_ZFP_SCALAR).
+// RIGSTREAM_HAVE_SIMD says whether SimdIsa exists for the target.
 #pragma once
 
 #include <cstdint>
@@ -30,11 +32,14 @@
 #if defined(RIGSTREAM_SIMD_SSE2) || defined(RIGSTREAM_SIMD_WASM) || defined(RIGSTREAM_SIMD_NEON)
 #define RIGSTREAM_HAVE_SIMD 1
 #endif
+#if defined(RIGSTREAM_SIMD_WASM) || defined(RIGSTREAM_SIMD_NEON)
+#define RIGSTREAM_SIMD_BYTE_LOOKUP 1  // SimdIsa::lookup16 and high_nibbles exist
+#endif
 
-#include "zfp/bit_reader.h"  // RIGSTREAM_INLINE
+#include "simd/inline.h"
 
 namespace rigstream {
-namespace zfp {
+namespace simd {
 
 // ---------------------------------------------------------------------------------------------
 // Scalar: a Planes value is two 64-bit words of 8 byte lanes each, filled through a table that
@@ -142,7 +147,21 @@ struct SimdIsa {
   struct I32x4 {
     V v;
   };
+  // Masks (results of equal/greater/less) hold all ones or all zeros per lane.
+  struct Bytes {
+    V v;
+  };
 
+  // Bytes operations (same contract for every instruction set):
+  //   load_bytes, splat_bytes; equal, greater, less (signed bytes) give masks; bit_and, bit_or,
+  //   add (wrapping); all_lanes(mask): every lane set; any_lanes(mask): some lane set;
+  //   first_lane(mask): index of the first set lane, 16 when none;
+  //   where RIGSTREAM_SIMD_BYTE_LOOKUP is defined (WASM SIMD, NEON; SSE2 has no byte shuffle):
+  //   high_nibbles(a): each byte shifted right by 4; lookup16(table, index): lane i is
+  //   table[index[i]] for indices 0-15 (0 for larger ones);
+  //   store_sextet_groups(s, out): lanes 4g..4g+3 hold the four 6-bit values of base64 group g
+  //   (first value first); writes the group's 3 bytes to out[3g..3g+2] for g = 0..3, and may
+  //   write anything to out[12..15]: the caller leaves 16 bytes of room.
 #if defined(RIGSTREAM_SIMD_SSE2)
   static RIGSTREAM_INLINE Planes no_planes() { return Planes{_mm_setzero_si128()}; }
   static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
@@ -196,6 +215,37 @@ struct SimdIsa {
     _mm_storeu_ps(out, _mm_mul_ps(_mm_set1_ps(scale), _mm_cvtepi32_ps(v.v)));
   }
 
+  static RIGSTREAM_INLINE Bytes load_bytes(const void* p) {
+    return Bytes{_mm_loadu_si128(static_cast<const __m128i*>(p))};
+  }
+  static RIGSTREAM_INLINE Bytes splat_bytes(uint8_t x) { return Bytes{_mm_set1_epi8(static_cast<char>(x))}; }
+  static RIGSTREAM_INLINE Bytes equal(Bytes a, Bytes b) { return Bytes{_mm_cmpeq_epi8(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes greater(Bytes a, Bytes b) { return Bytes{_mm_cmpgt_epi8(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes less(Bytes a, Bytes b) { return Bytes{_mm_cmplt_epi8(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes bit_and(Bytes a, Bytes b) { return Bytes{_mm_and_si128(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes bit_or(Bytes a, Bytes b) { return Bytes{_mm_or_si128(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes add(Bytes a, Bytes b) { return Bytes{_mm_add_epi8(a.v, b.v)}; }
+  static RIGSTREAM_INLINE bool all_lanes(Bytes mask) { return _mm_movemask_epi8(mask.v) == 0xffff; }
+  static RIGSTREAM_INLINE uint32_t first_lane(Bytes mask) {
+    const auto bits = static_cast<uint32_t>(_mm_movemask_epi8(mask.v));
+    return bits ? static_cast<uint32_t>(__builtin_ctz(bits)) : 16;
+  }
+  static RIGSTREAM_INLINE void store_sextet_groups(Bytes sextets, uint8_t* out) {
+    const __m128i s = sextets.v;
+    const __m128i pairs = _mm_or_si128(_mm_slli_epi16(_mm_and_si128(s, _mm_set1_epi16(0xff)), 6),
+                                       _mm_srli_epi16(s, 8));
+    const __m128i lanes = _mm_or_si128(_mm_slli_epi32(_mm_and_si128(pairs, _mm_set1_epi32(0xffff)), 12),
+                                       _mm_srli_epi32(pairs, 16));
+    // Lane value b0 << 16 | b1 << 8 | b2 is [b2 b1 b0 0] in memory. No byte shuffle in SSE2:
+    // byte-swap each lane to [0 b0 b1 b2], then close the gap in each 64-bit half.
+    __m128i swapped = _mm_or_si128(_mm_slli_epi16(lanes, 8), _mm_srli_epi16(lanes, 8));
+    swapped = _mm_shufflehi_epi16(_mm_shufflelo_epi16(swapped, 0xb1), 0xb1);
+    const __m128i low = _mm_and_si128(_mm_srli_epi64(swapped, 8), _mm_set1_epi64x(0xffffff));
+    const __m128i packed = _mm_or_si128(low, _mm_slli_epi64(_mm_srli_epi64(swapped, 40), 24));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out), packed);  // [b0 b1 b2 c0 c1 c2 0 0]
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + 6), _mm_unpackhi_epi64(packed, packed));
+  }
+
 #elif defined(RIGSTREAM_SIMD_WASM)
   static RIGSTREAM_INLINE Planes no_planes() { return Planes{wasm_i32x4_splat(0)}; }
   static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
@@ -234,6 +284,34 @@ struct SimdIsa {
   }
   static RIGSTREAM_INLINE void store_scaled(float* out, I32x4 v, float scale) {
     wasm_v128_store(out, wasm_f32x4_mul(wasm_f32x4_splat(scale), wasm_f32x4_convert_i32x4(v.v)));
+  }
+
+  static RIGSTREAM_INLINE Bytes load_bytes(const void* p) { return Bytes{wasm_v128_load(p)}; }
+  static RIGSTREAM_INLINE Bytes splat_bytes(uint8_t x) { return Bytes{wasm_u8x16_splat(x)}; }
+  static RIGSTREAM_INLINE Bytes equal(Bytes a, Bytes b) { return Bytes{wasm_i8x16_eq(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes greater(Bytes a, Bytes b) { return Bytes{wasm_i8x16_gt(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes less(Bytes a, Bytes b) { return Bytes{wasm_i8x16_lt(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes bit_and(Bytes a, Bytes b) { return Bytes{wasm_v128_and(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes bit_or(Bytes a, Bytes b) { return Bytes{wasm_v128_or(a.v, b.v)}; }
+  static RIGSTREAM_INLINE Bytes add(Bytes a, Bytes b) { return Bytes{wasm_i8x16_add(a.v, b.v)}; }
+  static RIGSTREAM_INLINE bool all_lanes(Bytes mask) { return wasm_i8x16_all_true(mask.v); }
+  static RIGSTREAM_INLINE uint32_t first_lane(Bytes mask) {
+    const uint32_t bits = wasm_i8x16_bitmask(mask.v);
+    return bits ? static_cast<uint32_t>(__builtin_ctz(bits)) : 16;
+  }
+  static RIGSTREAM_INLINE bool any_lanes(Bytes mask) { return wasm_v128_any_true(mask.v); }
+  static RIGSTREAM_INLINE Bytes high_nibbles(Bytes a) { return Bytes{wasm_u8x16_shr(a.v, 4)}; }
+  static RIGSTREAM_INLINE Bytes lookup16(Bytes table, Bytes index) {
+    return Bytes{wasm_i8x16_swizzle(table.v, index.v)};
+  }
+  static RIGSTREAM_INLINE void store_sextet_groups(Bytes sextets, uint8_t* out) {
+    const v128_t s = sextets.v;
+    const v128_t pairs = wasm_v128_or(wasm_i16x8_shl(wasm_v128_and(s, wasm_i16x8_splat(0xff)), 6),
+                                      wasm_u16x8_shr(s, 8));
+    // x << 12 | y for the 16-bit pairs [x, y] of each 32-bit lane: one dot product.
+    const v128_t lanes = wasm_i32x4_dot_i16x8(pairs, wasm_i32x4_splat(0x00011000));
+    // Lane value b0 << 16 | b1 << 8 | b2 is [b2 b1 b0 0] in memory; the 12 bytes in order first.
+    wasm_v128_store(out, wasm_i8x16_shuffle(lanes, lanes, 2, 1, 0, 6, 5, 4, 10, 9, 8, 14, 13, 12, 3, 7, 11, 15));
   }
 
 #else  // NEON
@@ -278,15 +356,53 @@ struct SimdIsa {
   static RIGSTREAM_INLINE void store_scaled(float* out, I32x4 v, float scale) {
     vst1q_f32(out, vmulq_f32(vdupq_n_f32(scale), vcvtq_f32_s32(vreinterpretq_s32_u32(v.v))));
   }
+
+  static RIGSTREAM_INLINE uint8x16_t u8(Bytes b) { return vreinterpretq_u8_u32(b.v); }
+  static RIGSTREAM_INLINE int8x16_t s8(Bytes b) { return vreinterpretq_s8_u32(b.v); }
+  static RIGSTREAM_INLINE Bytes bytes(uint8x16_t v) { return Bytes{vreinterpretq_u32_u8(v)}; }
+  static RIGSTREAM_INLINE Bytes load_bytes(const void* p) { return bytes(vld1q_u8(static_cast<const uint8_t*>(p))); }
+  static RIGSTREAM_INLINE Bytes splat_bytes(uint8_t x) { return bytes(vdupq_n_u8(x)); }
+  static RIGSTREAM_INLINE Bytes equal(Bytes a, Bytes b) { return bytes(vceqq_u8(u8(a), u8(b))); }
+  static RIGSTREAM_INLINE Bytes greater(Bytes a, Bytes b) { return bytes(vcgtq_s8(s8(a), s8(b))); }
+  static RIGSTREAM_INLINE Bytes less(Bytes a, Bytes b) { return bytes(vcltq_s8(s8(a), s8(b))); }
+  static RIGSTREAM_INLINE Bytes bit_and(Bytes a, Bytes b) { return bytes(vandq_u8(u8(a), u8(b))); }
+  static RIGSTREAM_INLINE Bytes bit_or(Bytes a, Bytes b) { return bytes(vorrq_u8(u8(a), u8(b))); }
+  static RIGSTREAM_INLINE Bytes add(Bytes a, Bytes b) { return bytes(vaddq_u8(u8(a), u8(b))); }
+  // Four bits per lane of a mask (NEON has no byte movemask): lane i in bits 4i..4i+3.
+  static RIGSTREAM_INLINE uint64_t nibble_mask(Bytes mask) {
+    return vget_lane_u64(vreinterpret_u64_u8(vshrn_n_u16(vreinterpretq_u16_u32(mask.v), 4)), 0);
+  }
+  static RIGSTREAM_INLINE bool all_lanes(Bytes mask) { return nibble_mask(mask) == ~uint64_t{0}; }
+  static RIGSTREAM_INLINE bool any_lanes(Bytes mask) { return nibble_mask(mask) != 0; }
+  static RIGSTREAM_INLINE Bytes high_nibbles(Bytes a) { return bytes(vshrq_n_u8(u8(a), 4)); }
+  static RIGSTREAM_INLINE Bytes lookup16(Bytes table, Bytes index) {
+#if defined(__aarch64__)
+    return bytes(vqtbl1q_u8(u8(table), u8(index)));
+#else
+    const uint8x16_t t = u8(table), i = u8(index);
+    const uint8x8x2_t halves = {{vget_low_u8(t), vget_high_u8(t)}};
+    return bytes(vcombine_u8(vtbl2_u8(halves, vget_low_u8(i)), vtbl2_u8(halves, vget_high_u8(i))));
+#endif
+  }
+  static RIGSTREAM_INLINE uint32_t first_lane(Bytes mask) {
+    const uint64_t bits = nibble_mask(mask);
+    return bits ? static_cast<uint32_t>(__builtin_ctzll(bits)) / 4 : 16;
+  }
+  static RIGSTREAM_INLINE void store_sextet_groups(Bytes sextets, uint8_t* out) {
+    const uint16x8_t s = vreinterpretq_u16_u32(sextets.v);
+    const uint16x8_t pairs = vorrq_u16(vshlq_n_u16(vandq_u16(s, vdupq_n_u16(0xff)), 6), vshrq_n_u16(s, 8));
+    const uint32x4_t p = vreinterpretq_u32_u16(pairs);
+    const uint32x4_t lanes = vorrq_u32(vshlq_n_u32(vandq_u32(p, vdupq_n_u32(0xffff)), 12), vshrq_n_u32(p, 16));
+    // Lane value b0 << 16 | b1 << 8 | b2 is [b2 b1 b0 0] in memory; the 12 bytes in order first.
+    const uint8x16_t b = vreinterpretq_u8_u32(lanes);
+    const uint8x8x2_t table = {{vget_low_u8(b), vget_high_u8(b)}};
+    static const uint8_t kLow[8] = {2, 1, 0, 6, 5, 4, 10, 9}, kHigh[8] = {8, 14, 13, 12, 3, 7, 11, 15};
+    vst1_u8(out, vtbl2_u8(table, vld1_u8(kLow)));
+    vst1_u8(out + 8, vtbl2_u8(table, vld1_u8(kHigh)));
+  }
 #endif
 };
 #endif  // RIGSTREAM_HAVE_SIMD
 
-#if defined(RIGSTREAM_HAVE_SIMD) && !defined(RIGSTREAM_ZFP_SCALAR)
-using DefaultIsa = SimdIsa;
-#else
-using DefaultIsa = ScalarIsa;
-#endif
-
-}  // namespace zfp
+}  // namespace simd
 }  // namespace rigstream
