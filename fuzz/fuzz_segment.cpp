@@ -4,7 +4,8 @@
 // rig's frame range lies inside the header's, ids are unique, every field range matches the count
 // of expected_value_count() (docs/format.md, decision 3), and the ranges tile the arena without
 // overlap. One SegmentDecoder, reused for every input of the run, must give the same outcome as a
-// fresh decode_segment (its retained parser and buffers carry nothing over).
+// fresh decode_segment (its retained parser and buffers carry nothing over), and a parse of the
+// whole text (DecodeOptions::cut_payloads false) the same as the usual one of the cut text.
 //
 // The same input is also decoded with a field selection and in partial mode (docs/format.md,
 // "Selecting fields and rigs", "Partial decodes"), both picked from the input's bytes: neither may
@@ -76,6 +77,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const rigstream::Result<rigstream::Segment> fresh = rigstream::decode_segment(data, size, options);
   fuzz::check_result(fresh, options.limits);
   fuzz::check_same_outcome(fresh, reused.decode(data, size));
+  fuzz::check_cut_agrees(data, size, options, size == 0 ? 0 : data[0]);
 
   rigstream::DecodeOptions selected = options;
   selected.fields = size == 0 ? 0 : data[size / 2] & rigstream::kAllFields;

@@ -6,7 +6,8 @@
 // of edits: some change the binary zfp payload of one field and re-encode it as base64 (so the
 // zfp decoder sees corrupt streams, not just base64 errors); the others cut, flip, overwrite,
 // delete or duplicate bytes of the JSON text. The result must decode consistently or fail with a
-// documented code (fuzz/segment_checks.h), the same with a SegmentDecoder reused across inputs;
+// documented code (fuzz/segment_checks.h), the same with a SegmentDecoder reused across inputs
+// and with the whole text parsed (payloads not cut);
 // an empty edit list must decode to the pristine values.
 #include <algorithm>
 #include <cstring>
@@ -177,6 +178,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::require(result.ok() && same_floats(result.value().arena, base.decoded.arena),
                   "the unedited segment decodes differently");
   fuzz::check_result(result, options.limits);
+  fuzz::check_cut_agrees(reinterpret_cast<const uint8_t*>(text.data()), text.size(), options,
+                         static_cast<uint8_t>(payload_edits + text_edits));
   static SegmentDecoder reused(options);
   fuzz::check_same_outcome(
       result, reused.decode(reinterpret_cast<const uint8_t*>(text.data()), text.size()));

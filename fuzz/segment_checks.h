@@ -1,10 +1,11 @@
 // fuzz/segment_checks.h — the fuzzing limits, the success invariants of decode_segment and the
-// reused-decoder check, shared by fuzz_segment.cpp and fuzz_segment_mutation.cpp.
+// reused-decoder and payload-cut checks, shared by fuzz_segment.cpp and fuzz_segment_mutation.cpp.
 #pragma once
 
 #include <set>
 #include <string>
 
+#include "../native_tests/support/json_kernels.h"
 #include "../native_tests/support/same_segment.h"
 #include "fuzz_input.h"
 #include "rigstream/segment.h"
@@ -74,6 +75,27 @@ inline void check_same_outcome(const Result<Segment>& fresh, const Result<Segmen
     require(rigstream_test::same_error(fresh.error(), reused.error()),
             "a reused SegmentDecoder reports another error");
   }
+}
+
+// The decoder parses a copy of the text with the payload strings cut out (docs/format.md, "How a
+// segment is parsed"); parsing the whole text instead must give the same outcome, under the JSON
+// kernel this machine picks and under the fallback one the WebAssembly modules run (chosen by
+// `which`, a byte of the input).
+inline void check_cut_agrees(const uint8_t* data, size_t size, DecodeOptions options, uint8_t which) {
+  static const auto kernels = rigstream_test::json_kernels();
+  rigstream_test::with_json_kernel(kernels[which % kernels.size()], [&] {
+    options.cut_payloads = true;
+    const Result<Segment> cut = decode_segment(data, size, options);
+    options.cut_payloads = false;
+    const Result<Segment> whole = decode_segment(data, size, options);
+    require(cut.ok() == whole.ok(), "cutting payloads changes whether a segment decodes");
+    if (cut.ok()) {
+      require(rigstream_test::same_segment(cut.value(), whole.value()), "cutting payloads changes the segment");
+    } else {
+      require(rigstream_test::same_error(cut.error(), whole.error()), "cutting payloads changes the error",
+              cut.error().message.c_str());
+    }
+  });
 }
 
 }  // namespace fuzz

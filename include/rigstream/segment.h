@@ -145,6 +145,10 @@ struct DecodeOptions {
   // true: a rig whose own data is bad (docs/format.md, "Partial decodes") is left out and its
   // error added to Segment::errors instead of failing the whole segment.
   bool partial = false;
+  // For tests and fuzzing only: false hands the JSON parser the whole text instead of a copy
+  // with the payload strings cut out (docs/format.md, "How a segment is parsed"). Results and
+  // errors are the same either way; true is faster.
+  bool cut_payloads = true;
 };
 
 // Parses and decodes a whole segment. `json` need not be NUL-terminated or padded.

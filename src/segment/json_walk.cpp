@@ -221,14 +221,15 @@ bool unescaped_contents(std::string_view token, std::string_view& out) {
   return true;
 }
 
-Error get_string_in_place(od::value& value, const Path& path, std::string_view& out) {
+Error get_string_in_place(od::value& value, const Path& path, const PayloadCut& cut,
+                          std::string_view& out) {
   if (Error e = expect_type(value, path, od::json_type::string, "a string"); e.code != ErrorCode::ok)
     return e;
   std::string_view inner;
   if (!unescaped_contents(value.raw_json_token(), inner)) return get_string(value, path, out);
   od::raw_json_string raw;  // consumes the value without unescaping it
   if (auto code = value.get_raw_json_string().get(raw)) return syntax_error(path, code);
-  out = inner;
+  if (!inner.empty() || !cut.original_contents(inner.data(), out)) out = inner;
   return {};
 }
 

@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "rigstream/error.h"
+#include "segment/payload_cut.h"
 #include "simdjson.h"
 
 namespace rigstream {
@@ -63,12 +64,14 @@ bool is_json_number(std::string_view token) noexcept;
 // Typed getters for known keys. Each consumes the value, and fails with wrong_type for another
 // JSON type, json_syntax for a malformed value, bad_value for numbers outside the C++ type.
 Error get_string(od::value& value, const Path& path, std::string_view& out);
-// get_string() without a copy where none is needed: a string without escapes is returned as a
-// view into the input document itself (valid while the input lives, which the parser reads in
-// place); one with escapes is unescaped into the parser's string buffer, as get_string() does.
-// The input's UTF-8 and control characters were checked for the whole document when it was
-// iterated, so both ways accept and reject the same strings.
-Error get_string_in_place(od::value& value, const Path& path, std::string_view& out);
+// get_string() without a copy where none is needed: a string whose contents `cut` took out of
+// the text the parser reads (payload_cut.h) is returned as a view of the original input; another
+// without escapes as a view into the parsed text; one with escapes is unescaped into the
+// parser's string buffer, as get_string() does. The UTF-8 and control characters of what the
+// parser reads were checked for the whole document when it was iterated, and cut contents are
+// printable ASCII, so all three ways accept and reject the same strings.
+Error get_string_in_place(od::value& value, const Path& path, const PayloadCut& cut,
+                          std::string_view& out);
 // Integers must be written without fraction or exponent ("120", not "120.0" or "1.2e2").
 Error get_int64(od::value& value, const Path& path, int64_t& out);
 Error get_double(od::value& value, const Path& path, double& out);

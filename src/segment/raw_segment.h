@@ -1,8 +1,8 @@
 // src/segment/raw_segment.h — the JSON layer of a segment before any checks across keys (internal).
 //
 // parse_raw_segment() reads the document in one On-Demand pass into these structs: scalars are
-// typed and range-checked per key, base64 payloads stay as views into the parser's string buffer,
-// everything else is validated and dropped. Rules that relate keys to each other (frame ranges,
+// typed and range-checked per key, base64 payloads stay as views into the input (or, escaped,
+// into the parser's string buffer), everything else is validated and dropped. Rules that relate keys to each other (frame ranges,
 // counts, required fields) are applied afterwards by the decoder, because JSON objects may list
 // their keys in any order ("rigs" before "header").
 #pragma once
@@ -16,10 +16,14 @@
 #include "rigstream/limits.h"
 #include "rigstream/segment.h"
 #include "rigstream/zfp_decoder.h"
+#include "segment/payload_cut.h"
 #include "simdjson.h"
 
 namespace rigstream {
 namespace detail {
+
+// The alias of "boneRot" a rig may use instead (docs/format.md).
+inline constexpr std::string_view kBoneRotAlias = "rot";
 
 // The header-less extension's `"zfp": {...}` object, already checked key by key.
 struct ZfpSpec {
@@ -58,11 +62,11 @@ struct RawSegment {
   std::vector<RawRig> rigs;
 };
 
-// Parses `doc` (an iterated document) into `out`. Errors of one key at a time: wrong_type,
-// bad_value, limit_exceeded, json_syntax; missing keys are left for the caller to report.
-// Nothing may follow the root object. `out` must be fresh.
+// Parses `doc` (iterated from the compact text of `cut`) into `out`. Errors of one key at a
+// time: wrong_type, bad_value, limit_exceeded, json_syntax; missing keys are left for the caller
+// to report. Nothing may follow the root object. `out` must be fresh.
 Error parse_raw_segment(simdjson::ondemand::document& doc, const DecodeOptions& options,
-                        RawSegment& out);
+                        const json::PayloadCut& cut, RawSegment& out);
 
 }  // namespace detail
 }  // namespace rigstream

@@ -15,6 +15,7 @@
 
 #include "rigstream/base64.h"
 #include "segment/json_walk.h"
+#include "segment/payload_cut.h"
 #include "segment/raw_segment.h"
 
 namespace rigstream {
@@ -425,14 +426,22 @@ Error build_segment(const RawSegment& raw, const DecodeOptions& options, ByteBuf
   return {};
 }
 
-// Appends where the parser stood ("at byte 120") to a json_syntax error.
-Error with_offset(Error error, od::document& doc, simdjson::padded_string_view input) {
+// The text the JSON parser reads (the input with its payloads cut out, payload_cut.h) and the
+// cut, which maps positions in it back to the input.
+struct ParsedText {
+  simdjson::padded_string_view text;
+  const json::PayloadCut& cut;
+  size_t input_size;
+};
+
+// Appends where the parser stood in the input ("at byte 120") to a json_syntax error.
+Error with_offset(Error error, od::document& doc, const ParsedText& parsed) {
   if (error.code != ErrorCode::json_syntax) return error;
   const char* where = nullptr;
-  size_t offset = input.size();
-  if (!doc.current_location().get(where) && where >= input.data() &&
-      where <= input.data() + input.size())
-    offset = static_cast<size_t>(where - input.data());
+  const simdjson::padded_string_view& text = parsed.text;
+  size_t offset = parsed.input_size;
+  if (!doc.current_location().get(where) && where >= text.data() && where <= text.data() + text.size())
+    offset = parsed.cut.original_offset(where);
   error.message += format(" at byte %zu", offset);
   return error;
 }
@@ -440,13 +449,13 @@ Error with_offset(Error error, od::document& doc, simdjson::padded_string_view i
 // A document can fail a key rule (wrong type, bad value) before the walk reaches a syntax error
 // further on. Malformed JSON must always report json_syntax, so on such a failure the whole
 // document is validated again from the start.
-Error prefer_syntax_error(od::parser& parser, simdjson::padded_string_view input, Error error,
+Error prefer_syntax_error(od::parser& parser, const ParsedText& parsed, Error error,
                           const Limits& limits) {
   od::document doc;
-  if (auto code = parser.iterate(input).get(doc)) return json::syntax_error(json::root_path(), code);
-  Error syntax = json::validate_document(doc, std::string_view(input.data(), input.size()),
+  if (auto code = parser.iterate(parsed.text).get(doc)) return json::syntax_error(json::root_path(), code);
+  Error syntax = json::validate_document(doc, std::string_view(parsed.text.data(), parsed.text.size()),
                                         limits.max_json_depth);
-  return failed(syntax) ? with_offset(std::move(syntax), doc, input) : error;
+  return failed(syntax) ? with_offset(std::move(syntax), doc, parsed) : error;
 }
 
 Error iterate_error(simdjson::error_code code) {
@@ -481,9 +490,11 @@ const char* field_name(Field field) noexcept {
 static_assert(SegmentDecoder::kInputPadding == simdjson::SIMDJSON_PADDING,
               "kInputPadding is the JSON parser's padding");
 
-// The padded input and the parser of one decode: a SegmentDecoder's own, or temporary ones.
+// The buffers and the parser of one decode: a SegmentDecoder's own, or temporary ones.
 struct SegmentDecoder::Scratch {
-  ByteBuffer input;  // the JSON followed by SIMDJSON_PADDING bytes (simdjson reads past the end)
+  ByteBuffer input;  // a host's input (input_buffer), followed by SIMDJSON_PADDING bytes
+  ByteBuffer text;  // what the parser reads: the input with its payloads cut out, padded
+  json::PayloadCut cut;
   ByteBuffer payload;  // the base64-decoded payloads of one decode (build_segment)
   size_t capacity = 0;  // input bytes a host may write (input_buffer), 0 when none was asked for
   od::parser parser;
@@ -503,42 +514,32 @@ struct SegmentDecoder::Scratch {
     return true;
   }
 
-  // The first `size` bytes of `input`, already written, as a view simdjson may read
-  // SIMDJSON_PADDING past (the padding is zeroed here: whatever a host left there is not JSON).
-  simdjson::padded_string_view in_place(size_t size) {
-    std::memset(input.data() + size, 0, simdjson::SIMDJSON_PADDING);
-    return simdjson::padded_string_view(reinterpret_cast<const char*>(input.data()), size,
-                                        size + simdjson::SIMDJSON_PADDING);
-  }
-
-  // Copies `json` into `input` and returns a view simdjson may read SIMDJSON_PADDING past.
-  simdjson::padded_string_view pad(const uint8_t* json, size_t size) {
-    input.resize(size + simdjson::SIMDJSON_PADDING);
-    capacity = 0;
-    if (size != 0) std::memcpy(input.data(), json, size);
-    return in_place(size);
+  // Writes the text the parser reads for `json` (which must outlive the decode: payloads are
+  // read from it) into `text`; a view simdjson may read SIMDJSON_PADDING past.
+  ParsedText parsed_text(const uint8_t* json, size_t size, bool cut_payloads) {
+    cut.cut(reinterpret_cast<const char*>(json), size, simdjson::SIMDJSON_PADDING, cut_payloads, text);
+    const simdjson::padded_string_view view(reinterpret_cast<const char*>(text.data()),
+                                            cut.compact_size(),
+                                            cut.compact_size() + simdjson::SIMDJSON_PADDING);
+    return ParsedText{view, cut, size};
   }
 };
 
 namespace {
 
-Result<Segment> decode_padded(SegmentDecoder::Scratch& scratch, simdjson::padded_string_view input,
-                              const DecodeOptions& options) {
+Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* json, size_t size,
+                            const DecodeOptions& options) {
+  const ParsedText parsed = scratch.parsed_text(json, size, options.cut_payloads);
   od::document doc;
-  if (auto code = scratch.parser.iterate(input).get(doc)) return iterate_error(code);
+  if (auto code = scratch.parser.iterate(parsed.text).get(doc)) return iterate_error(code);
   RawSegment raw;
-  if (Error e = detail::parse_raw_segment(doc, options, raw); failed(e)) {
-    if (e.code == ErrorCode::json_syntax) return with_offset(std::move(e), doc, input);
-    return prefer_syntax_error(scratch.parser, input, std::move(e), options.limits);
+  if (Error e = detail::parse_raw_segment(doc, options, scratch.cut, raw); failed(e)) {
+    if (e.code == ErrorCode::json_syntax) return with_offset(std::move(e), doc, parsed);
+    return prefer_syntax_error(scratch.parser, parsed, std::move(e), options.limits);
   }
   Segment seg;
   if (Error e = build_segment(raw, options, scratch.payload, seg); failed(e)) return e;
   return seg;
-}
-
-Result<Segment> decode_with(SegmentDecoder::Scratch& scratch, const uint8_t* json, size_t size,
-                            const DecodeOptions& options) {
-  return decode_padded(scratch, scratch.pad(json, size), options);
 }
 
 Error check_input(const uint8_t* json, size_t size, const Limits& limits) {
@@ -583,7 +584,7 @@ Result<Segment> SegmentDecoder::decode_in_place(size_t size) {
   const bool oversized = scratch.input.size() > kMaxRetainedInputBytes + simdjson::SIMDJSON_PADDING;
   Result<Segment> result = [&]() -> Result<Segment> {
     if (Error e = check_input(scratch.input.data(), size, options_.limits); failed(e)) return e;
-    return decode_padded(scratch, scratch.in_place(size), options_);
+    return decode_with(scratch, scratch.input.data(), size, options_);
   }();
   if (oversized) release_memory();  // as decode() does with temporary buffers
   return result;
@@ -596,6 +597,7 @@ Result<Segment> SegmentDecoder::decode(const uint8_t* json, size_t size) {
     return decode_with(temporary, json, size, options_);
   }
   if (!scratch_) scratch_ = std::make_unique<Scratch>();
+  scratch_->capacity = 0;  // input_buffer() hands out a buffer for one decode of either kind
   return decode_with(*scratch_, json, size, options_);
 }
 

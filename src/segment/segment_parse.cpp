@@ -173,14 +173,16 @@ Error parse_zfp_spec(od::value& value, const Path& path, uint32_t depth, uint32_
   return zfp_params_for_mode(fields, path, spec.type, spec.params);
 }
 
-Error parse_field_text(od::value& value, const Path& path, std::string_view key, RawField& field) {
+Error parse_field_text(od::value& value, const Path& path, std::string_view key,
+                       const json::PayloadCut& cut, RawField& field) {
   field.present = true;
   field.key = key;
-  return json::get_string_in_place(value, path, field.text);  // base64 is decoded from the input
+  return json::get_string_in_place(value, path, cut, field.text);  // base64 is decoded from the input
 }
 
 Error parse_rig_key(int index, std::string_view key, od::value& value, const Path& path,
-                    uint32_t depth, const DecodeOptions& options, RawRig& rig) {
+                    uint32_t depth, const DecodeOptions& options, const json::PayloadCut& cut,
+                    RawRig& rig) {
   const uint32_t max_joints = options.limits.max_joints;
   switch (index) {
     case 0: rig.has_id = true; return json::get_string(value, path, rig.id);
@@ -191,36 +193,36 @@ Error parse_rig_key(int index, std::string_view key, od::value& value, const Pat
     case 5: return parse_count(value, path, max_joints, rig.counts[0]);
     case 6: return parse_count(value, path, max_joints, rig.counts[1]);
     case 7: return parse_count(value, path, max_joints, rig.counts[2]);
-    case 8: return parse_field_text(value, path, key, rig.fields[0]);
+    case 8: return parse_field_text(value, path, key, cut, rig.fields[0]);
     case 9: case 10: {  // "boneRot" and its alias "rot"
       if (rig.fields[1].present)
         return make_error(ErrorCode::bad_value, path.str(),
                           "\"boneRot\" and \"rot\" are the same field; give only one");
-      return parse_field_text(value, path, key, rig.fields[1]);
+      return parse_field_text(value, path, key, cut, rig.fields[1]);
     }
-    case 11: return parse_field_text(value, path, key, rig.fields[2]);
-    case 12: return parse_field_text(value, path, key, rig.fields[3]);
+    case 11: return parse_field_text(value, path, key, cut, rig.fields[2]);
+    case 12: return parse_field_text(value, path, key, cut, rig.fields[3]);
     default: return parse_zfp_spec(value, path, depth + 1, options.limits.max_json_depth, rig.zfp);
   }
 }
 
 Error parse_rig(od::value& value, const Path& path, uint32_t depth, const DecodeOptions& options,
-                RawRig& rig) {
+                const json::PayloadCut& cut, RawRig& rig) {
   static const char* const kKeys[] = {"id",     "type",   "name",   "startFrame", "endFrame",
                                       "numRot", "numOff", "numLen", "loc",        "boneRot",
-                                      "rot",    "boneOff", "boneLen", "zfp",      nullptr};
+                                      kBoneRotAlias.data(), "boneOff", "boneLen", "zfp", nullptr};
   od::object object;
   if (Error e = json::get_object(value, path, object); failed(e)) return e;
   Error e = for_each_member(object, path, kKeys, depth + 1, options.limits.max_json_depth,
                             [&](int index, std::string_view key, od::value& member, const Path& child) {
-                              return parse_rig_key(index, key, member, child, depth, options, rig);
+                              return parse_rig_key(index, key, member, child, depth, options, cut, rig);
                             });
   if (failed(e)) return e;
   return {};
 }
 
 Error parse_rigs(od::value& value, const Path& path, const DecodeOptions& options,
-                 std::vector<RawRig>& rigs) {
+                 const json::PayloadCut& cut, std::vector<RawRig>& rigs) {
   od::json_type type;
   if (auto code = value.type().get(type)) return json::syntax_error(path, code);
   // The reference producer writes null for a window in which no rig had frames: no rigs.
@@ -243,7 +245,7 @@ Error parse_rigs(od::value& value, const Path& path, const DecodeOptions& option
       return make_error(ErrorCode::limit_exceeded, path.str(), buffer);
     }
     rigs.emplace_back();
-    if (Error e = parse_rig(element, item, 3, options, rigs.back()); failed(e)) return e;
+    if (Error e = parse_rig(element, item, 3, options, cut, rigs.back()); failed(e)) return e;
   }
   return {};
 }
@@ -275,17 +277,18 @@ Error parse_header(od::value& value, const Path& path, const DecodeOptions& opti
 }
 
 Error parse_root_key(int index, od::value& value, const Path& path, const DecodeOptions& options,
-                     RawSegment& out) {
+                     const json::PayloadCut& cut, RawSegment& out) {
   switch (index) {
     case 0: out.has_version = true; return json::get_string(value, path, out.version);
     case 1: out.has_header = true; return parse_header(value, path, options, out);
-    default: out.has_rigs = true; return parse_rigs(value, path, options, out.rigs);
+    default: out.has_rigs = true; return parse_rigs(value, path, options, cut, out.rigs);
   }
 }
 
 }  // namespace
 
-Error parse_raw_segment(od::document& doc, const DecodeOptions& options, RawSegment& out) {
+Error parse_raw_segment(od::document& doc, const DecodeOptions& options, const json::PayloadCut& cut,
+                        RawSegment& out) {
   static const char* const kKeys[] = {"version", "header", "rigs", nullptr};
   const Path root = json::root_path();
   od::json_type type;
@@ -297,7 +300,7 @@ Error parse_raw_segment(od::document& doc, const DecodeOptions& options, RawSegm
   if (auto code = doc.get_object().get(object)) return json::syntax_error(root, code);
   Error e = for_each_member(object, root, kKeys, 2, options.limits.max_json_depth,
                             [&](int index, std::string_view, od::value& member, const Path& child) {
-                              return parse_root_key(index, member, child, options, out);
+                              return parse_root_key(index, member, child, options, cut, out);
                             });
   if (failed(e)) return e;
   if (!json::at_document_end(doc)) return json::syntax_error(root, "content follows the root object");

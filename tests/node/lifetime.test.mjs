@@ -87,7 +87,10 @@ test('10,000 decode/free cycles: the WASM heap and memory stay flat', async () =
   const decoder = await createDecoder();
   const input = new TextEncoder().encode(ballSegment(tmp.dir, 30).json);
   const broken = input.slice(0, input.length - 10);
-  for (let i = 0; i < 100; i++) decoder.decode(input).free();  // warm-up: allocator pools settle
+  for (let i = 0; i < 100; i++) {  // warm-up with both inputs: allocator pools and buffers settle
+    assert.throws(() => decoder.decode(broken), RigDecodeError);
+    decoder.decode(input).free();  // last: a success leaves no error message behind
+  }
   const heap = decoder.heapUsed();
   const memory = decoder.memoryBytes;
   for (let i = 0; i < 10000; i++) {
