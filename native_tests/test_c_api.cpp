@@ -105,6 +105,26 @@ const std::vector<float>& raw_field(const RawRig& rig, int32_t field) {
   }
 }
 
+// What JavaScript makes of UTF-8 text: its UTF-16 code units (the test's own decoder).
+std::u16string utf16_of(const std::string& text) {
+  std::u16string out;
+  for (size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const size_t n = c < 0x80 ? 1 : c < 0xe0 ? 2 : c < 0xf0 ? 3 : 4;
+    uint32_t cp = n == 1 ? c : c & (0x7fu >> n);
+    for (size_t k = 1; k < n && i + k < text.size(); ++k)
+      cp = cp << 6 | (static_cast<unsigned char>(text[i + k]) & 0x3fu);
+    if (cp >= 0x10000) {
+      out += static_cast<char16_t>(0xd800 + ((cp - 0x10000) >> 10));
+      out += static_cast<char16_t>(0xdc00 + ((cp - 0x10000) & 0x3ff));
+    } else {
+      out += static_cast<char16_t>(cp);
+    }
+    i += n;
+  }
+  return out;
+}
+
 }  // namespace
 
 TEST_CASE("c_api: version and error code names match the C++ enum", "[c_api]") {
@@ -161,6 +181,45 @@ TEST_CASE("c_api: reversible segment decodes to the raw input through every acce
       if (count > 0) CHECK(std::memcmp(data, values.data(), count * sizeof(float)) == 0);
     }
   }
+  rs_segment_free(segment);
+}
+
+TEST_CASE("c_api: the rig table holds what the per-rig accessors return", "[c_api]") {
+  RawSegment raw = sample_segment(5);
+  raw.rigs[0].name = "Jos\xc3\xa9 \xf0\x9f\x8f\x83 \xe2\x82\xac";  // 2-, 4- and 3-byte characters
+  raw.rigs[1].name = "";
+  const std::string text = encode(raw, ZfpMode::accuracy);
+  Decoder decoder;
+  rs_segment* segment = nullptr;
+  REQUIRE(decode(decoder.handle, text, &segment) == RS_OK);
+  const size_t rigs = rs_segment_rig_count(segment);
+  REQUIRE(rigs == raw.rigs.size());
+  const double* table = rs_segment_rig_table(segment);
+  REQUIRE(table != nullptr);
+  const std::u16string strings = utf16_of(text_of([&](size_t* n) { return rs_segment_rig_strings(segment, n); }));
+  size_t at = 0;
+  for (size_t r = 0; r < rigs; ++r) {
+    const double* row = table + r * RS_RIG_COLUMNS;
+    CHECK(row[RS_RIG_COLUMN_START_FRAME] == rs_rig_start_frame(segment, r));
+    CHECK(row[RS_RIG_COLUMN_END_FRAME] == rs_rig_end_frame(segment, r));
+    for (int32_t which : {RS_NUM_ROT, RS_NUM_OFF, RS_NUM_LEN})
+      CHECK(row[RS_RIG_COLUMN_NUMS + which] == rs_rig_num(segment, r, which));
+    CHECK(row[RS_RIG_COLUMN_DECODED_FIELDS] == rs_rig_decoded_fields(segment, r));
+    for (int32_t field = 0; field < rigstream::kFieldCount; ++field) {
+      CHECK(row[RS_RIG_COLUMN_FIELD_OFFSETS + field] == rs_rig_field_offset(segment, r, field));
+      CHECK(row[RS_RIG_COLUMN_FIELD_COUNTS + field] == rs_rig_field_count(segment, r, field));
+    }
+    for (int32_t which : {RS_STRING_ID, RS_STRING_TYPE, RS_STRING_NAME}) {
+      const auto units = static_cast<size_t>(row[RS_RIG_COLUMN_STRING_LENGTHS + which]);
+      const std::string want = text_of([&](size_t* n) { return rs_rig_string(segment, r, which, n); });
+      CHECK(strings.substr(at, units) == utf16_of(want));
+      at += units;
+    }
+  }
+  CHECK(at == strings.size());
+  CHECK(utf16_of(raw.rigs[0].name).size() == 9);  // the 4-byte character is two code units
+  CHECK(rs_segment_rig_table(nullptr) == nullptr);
+  CHECK(text_of([&](size_t* n) { return rs_segment_rig_strings(nullptr, n); }).empty());
   rs_segment_free(segment);
 }
 

@@ -154,7 +154,7 @@ TEST_CASE("JS module: build facts", "[codes][js]") {
   const auto exports = strings_in(value_of(js, "WASM_EXPORTS"));
   const std::set<std::string> unique(exports.begin(), exports.end());
   CHECK(unique.size() == exports.size());
-  CHECK(exports.size() == 58);
+  CHECK(exports.size() == 60);
   for (const char* name : {"rs_abi_version", "rs_error_code_name", "rs_decode", "rs_rig_field",
                            "rs_decoder_set_limit", "rs_rig_pose", "rs_metrics_add", "rs_metrics_json",
                            "rs_metrics_set_team", "rs_metrics_set_heatmap_bounds", "rs_metrics_speed_trace"})

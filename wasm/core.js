@@ -12,10 +12,14 @@
 
 import { instantiate } from './runtime.js';
 import { sampleRig } from './sample.js';
-import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, HUMANOID_JOINT_COUNT, METRICS_OPTIONS, RIG_FIGURES, TEAM_FIGURES, RIG_FIGURE_ROW, TEAM_FIGURE_ROW } from './constants.js';
+import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, RIG_TABLE, HUMANOID_JOINT_COUNT, METRICS_OPTIONS, RIG_FIGURES, TEAM_FIGURES, RIG_FIGURE_ROW, TEAM_FIGURE_ROW } from './constants.js';
 
 const STRING_ID = RIG_STRINGS.id, STRING_TYPE = RIG_STRINGS.type, STRING_NAME = RIG_STRINGS.name;
 const NUM_ROT = RIG_NUMS.numRot, NUM_OFF = RIG_NUMS.numOff, NUM_LEN = RIG_NUMS.numLen;
+const RIG_STRING_COUNT = Object.keys(RIG_STRINGS).length;  // per rig in rs_segment_rig_strings, in index order
+// Rig.fields for each mask of decoded fields (rs_rig_decoded_fields), made once.
+const DECODED_FIELD_LISTS = Array.from({ length: 1 << FIELD_NAMES.length },
+  (_, mask) => Object.freeze(FIELD_NAMES.filter((_, field) => mask & (1 << field))));
 // Held by this module only: Decoder, Segment and Rig cannot be constructed from outside.
 const INTERNAL = Symbol('rigstream.internal');
 const POSITION_FLOATS = HUMANOID_JOINT_COUNT * 3;
@@ -441,34 +445,35 @@ class Core {
  */
 class Rig {
   #state;
-  #ranges;   // [byteOffset, count] per field
+  #ranges;   // byteOffset, count of each field, one after the other
   #views = [null, null, null, null];
   #core;
   #segmentPointer;
 
-  constructor(token, state, core, segmentPointer, index) {
+  // `table` is the segment's rig table (rs_segment_rig_table) with this rig's row at `row`.
+  constructor(token, state, core, segmentPointer, index, table, row, strings) {
     if (token !== INTERNAL) throw new TypeError('rigstream: rigs come from decoder.decode()');
-    const x = core.x;
     this.#state = state;
     this.#core = core;
     this.#segmentPointer = segmentPointer;
     this.index = index;
-    this.id = core.string(x.rs_rig_string(segmentPointer, index, STRING_ID, core.scratch + 4));
-    this.type = core.string(x.rs_rig_string(segmentPointer, index, STRING_TYPE, core.scratch + 4));
-    this.name = core.string(x.rs_rig_string(segmentPointer, index, STRING_NAME, core.scratch + 4));
-    this.startFrame = x.rs_rig_start_frame(segmentPointer, index);
-    this.endFrame = x.rs_rig_end_frame(segmentPointer, index);
+    this.id = strings[STRING_ID];
+    this.type = strings[STRING_TYPE];
+    this.name = strings[STRING_NAME];
+    this.startFrame = table[row + RIG_TABLE.startFrame];
+    this.endFrame = table[row + RIG_TABLE.endFrame];
     this.frameCount = this.endFrame - this.startFrame + 1;
-    this.numRot = x.rs_rig_num(segmentPointer, index, NUM_ROT) >>> 0;
-    this.numOff = x.rs_rig_num(segmentPointer, index, NUM_OFF) >>> 0;
-    this.numLen = x.rs_rig_num(segmentPointer, index, NUM_LEN) >>> 0;
-    const decoded = x.rs_rig_decoded_fields(segmentPointer, index) >>> 0;
+    this.numRot = table[row + RIG_TABLE.nums + NUM_ROT];
+    this.numOff = table[row + RIG_TABLE.nums + NUM_OFF];
+    this.numLen = table[row + RIG_TABLE.nums + NUM_LEN];
     /** The fields decoded (decode option `fields`), in arena order; the others read as empty arrays. */
-    this.fields = Object.freeze(FIELD_NAMES.filter((_, field) => decoded & (1 << field)));
-    this.#ranges = FIELD_NAMES.map((_, field) => [
-      state.arena + 4 * (x.rs_rig_field_offset(segmentPointer, index, field) >>> 0),
-      x.rs_rig_field_count(segmentPointer, index, field) >>> 0,
-    ]);
+    this.fields = DECODED_FIELD_LISTS[table[row + RIG_TABLE.decodedFields]];
+    const ranges = new Array(2 * FIELD_NAMES.length);  // byte offset and count per field
+    for (let field = 0; field < FIELD_NAMES.length; field++) {
+      ranges[2 * field] = state.arena + 4 * table[row + RIG_TABLE.fieldOffsets + field];
+      ranges[2 * field + 1] = table[row + RIG_TABLE.fieldCounts + field];
+    }
+    this.#ranges = ranges;
   }
 
   #view(field) {
@@ -477,7 +482,7 @@ class Rig {
     const buffer = state.memory.buffer;
     const cached = this.#views[field];
     if (cached && cached.buffer === buffer) return cached;
-    const [byteOffset, count] = this.#ranges[field];
+    const byteOffset = this.#ranges[2 * field], count = this.#ranges[2 * field + 1];
     const view = new Float32Array(buffer, byteOffset, count);
     this.#views[field] = view;
     return view;
@@ -549,6 +554,37 @@ class Rig {
   }
 }
 
+// Every rig of a segment from two calls (rs_segment_rig_strings, rs_segment_rig_table) instead
+// of some twenty per rig. The strings are one text cut by their UTF-16 lengths; should those not
+// add up (never for the valid UTF-8 the ABI promises), each is read on its own. The table's view
+// is made after the last call and dropped here.
+function makeRigs(core, state, pointer, count) {
+  const x = core.x;
+  if (count === 0) return [];
+  const text = core.string(x.rs_segment_rig_strings(pointer, core.scratch + 4));
+  const strings = [];
+  const lengths = new Float64Array(core.memory.buffer, x.rs_segment_rig_table(pointer) >>> 0, count * RIG_TABLE.width);
+  let at = 0;
+  for (let i = 0; i < count; i++) {
+    for (let which = 0; which < RIG_STRING_COUNT; which++) {
+      const length = lengths[i * RIG_TABLE.width + RIG_TABLE.stringLengths + which];
+      strings.push(text.slice(at, (at += length)));
+    }
+  }
+  if (at !== text.length) {
+    for (let i = 0; i < strings.length; i++) {
+      strings[i] = core.string(x.rs_rig_string(pointer, Math.floor(i / RIG_STRING_COUNT), i % RIG_STRING_COUNT, core.scratch + 4));
+    }
+  }
+  const table = new Float64Array(core.memory.buffer, x.rs_segment_rig_table(pointer) >>> 0, count * RIG_TABLE.width);
+  const rigs = new Array(count);
+  for (let i = 0; i < count; i++) {
+    rigs[i] = new Rig(INTERNAL, state, core, pointer, i, table, i * RIG_TABLE.width,
+      strings.slice(i * RIG_STRING_COUNT, (i + 1) * RIG_STRING_COUNT));
+  }
+  return rigs;
+}
+
 // The rig errors of a partial decode (rs_segment_error_*), as frozen plain objects.
 function segmentErrors(core, pointer) {
   const x = core.x;
@@ -586,9 +622,7 @@ class Segment {
     this.endFrame = x.rs_segment_end_frame(pointer);
     this.fps = x.rs_segment_fps(pointer);
     const count = x.rs_segment_rig_count(pointer) >>> 0;
-    const rigs = [];
-    for (let i = 0; i < count; i++) rigs.push(new Rig(INTERNAL, this.#state, core, pointer, i));
-    this.rigs = Object.freeze(rigs);
+    this.rigs = Object.freeze(makeRigs(core, this.#state, pointer, count));
     /** Rigs a partial decode left out, in rig order: { code, path, message }; always empty after a strict decode. */
     this.errors = Object.freeze(segmentErrors(core, pointer));
     SEGMENT_HANDLES.set(this, { core, pointer, state: this.#state });

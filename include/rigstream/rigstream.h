@@ -251,6 +251,38 @@ uint32_t rs_rig_decoded_fields(const rs_segment* segment, size_t rig);
  * range. */
 const float* rs_rig_field(const rs_segment* segment, size_t rig, int32_t field, size_t* count);
 
+/* ---- every rig at once -------------------------------------------------------------------- */
+
+/* The columns of a row of rs_segment_rig_table, each a double: what rs_rig_start_frame,
+ * rs_rig_end_frame, rs_rig_num (a column per RS_NUM_*: RS_RIG_COLUMN_NUMS + RS_NUM_ROT, ...),
+ * rs_rig_decoded_fields, rs_rig_field_offset and rs_rig_field_count (a column per RS_FIELD_*)
+ * return, then the length in UTF-16 code units of each RS_STRING_* string. */
+#define RS_X_ONE_(index, name, upper) +1
+enum {
+  RS_RIG_COLUMN_START_FRAME = 0,
+  RS_RIG_COLUMN_END_FRAME = 1,
+  RS_RIG_COLUMN_NUMS = 2,
+  RS_RIG_COLUMN_DECODED_FIELDS = RS_RIG_COLUMN_NUMS RIGSTREAM_RIG_NUMS(RS_X_ONE_),
+  RS_RIG_COLUMN_FIELD_OFFSETS = RS_RIG_COLUMN_DECODED_FIELDS + 1,
+  RS_RIG_COLUMN_FIELD_COUNTS = RS_RIG_COLUMN_FIELD_OFFSETS RIGSTREAM_FIELDS(RS_X_ONE_),
+  RS_RIG_COLUMN_STRING_LENGTHS = RS_RIG_COLUMN_FIELD_COUNTS RIGSTREAM_FIELDS(RS_X_ONE_),
+  RS_RIG_COLUMNS = RS_RIG_COLUMN_STRING_LENGTHS RIGSTREAM_RIG_STRINGS(RS_X_ONE_)
+};
+#undef RS_X_ONE_
+
+/* Every rig's metadata in one call, for hosts that pay per call (a WebAssembly host reads this
+ * instead of some twenty accessor calls per rig): rs_segment_rig_count rows of RS_RIG_COLUMNS
+ * doubles, rig i's row at table + i * RS_RIG_COLUMNS. Made with the segment and owned by it
+ * (valid until rs_segment_free; reading it allocates nothing). NULL for a NULL segment or one
+ * without rigs. */
+const double* rs_segment_rig_table(const rs_segment* segment);
+
+/* Every rig's RS_STRING_* strings, rig after rig and in RS_STRING_* order within a rig, as one
+ * UTF-8 text (pointer + *length, length may be NULL; the strings are valid UTF-8): decoded to
+ * UTF-16, the string lengths of rs_segment_rig_table cut it into the strings. Same lifetime as the
+ * table. "" for a NULL segment. */
+const char* rs_segment_rig_strings(const rs_segment* segment, size_t* length);
+
 /* ---- pose (humanoids) --------------------------------------------------------------------- */
 
 /* Poses a humanoid rig (numRot == 20) at an absolute, possibly fractional `frame`, clamped to the

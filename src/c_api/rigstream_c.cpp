@@ -33,6 +33,8 @@ struct rs_decoder {
 
 struct rs_segment {
   rigstream::Segment segment;
+  std::vector<double> rig_table;  // rs_segment_rig_table, made with the segment
+  std::string rig_strings;        // rs_segment_rig_strings
 };
 
 struct rs_metrics {
@@ -156,6 +158,39 @@ const rigstream::Error* segment_error_at(const rs_segment* segment, size_t error
   return &segment->segment.errors[error];
 }
 
+// UTF-16 code units of valid UTF-8 text: one per character, two for those of 4 bytes.
+size_t utf16_length(const std::string& text) {
+  size_t units = 0;
+  for (unsigned char c : text) units += ((c & 0xc0) != 0x80) + (c >= 0xf0);
+  return units;
+}
+
+// The table of rs_segment_rig_table and the text of rs_segment_rig_strings.
+void fill_rig_table(rs_segment& s) {
+  const auto& rigs = s.segment.rigs;
+  s.rig_table.assign(rigs.size() * RS_RIG_COLUMNS, 0.0);
+  for (size_t i = 0; i < rigs.size(); ++i) {
+    const rigstream::Rig& rig = rigs[i];
+    double* row = s.rig_table.data() + i * RS_RIG_COLUMNS;
+    row[RS_RIG_COLUMN_START_FRAME] = static_cast<double>(rig.startFrame);
+    row[RS_RIG_COLUMN_END_FRAME] = static_cast<double>(rig.endFrame);
+#define RS_X_NUM(index, name, upper) row[RS_RIG_COLUMN_NUMS + RS_##upper] = rig.name;
+    RIGSTREAM_RIG_NUMS(RS_X_NUM)
+#undef RS_X_NUM
+    row[RS_RIG_COLUMN_DECODED_FIELDS] = rig.decoded_fields;
+    for (int f = 0; f < rigstream::kFieldCount; ++f) {
+      const rigstream::FieldRange& range = rig.fields[f];
+      row[RS_RIG_COLUMN_FIELD_OFFSETS + f] = range.count ? static_cast<double>(range.offset) : 0;
+      row[RS_RIG_COLUMN_FIELD_COUNTS + f] = static_cast<double>(range.count);
+    }
+#define RS_X_STRING(index, name, upper)                                              \
+  row[RS_RIG_COLUMN_STRING_LENGTHS + RS_STRING_##upper] = static_cast<double>(utf16_length(rig.name)); \
+  s.rig_strings += rig.name;
+    RIGSTREAM_RIG_STRINGS(RS_X_STRING)
+#undef RS_X_STRING
+  }
+}
+
 // Stores the outcome of a decode (`run` returns its Result) in *out or the decoder's last error;
 // a native bad_alloc becomes out_of_memory.
 template <class Run>
@@ -169,7 +204,8 @@ int32_t decode_into(rs_decoder* decoder, rs_segment** out, Run&& run) {
       decoder->last_error = result.error();
       return code_of(decoder->last_error.code);
     }
-    rs_segment* segment = new (std::nothrow) rs_segment{result.take()};
+    rs_segment* segment = new (std::nothrow) rs_segment{result.take(), {}, {}};
+    if (segment) fill_rig_table(*segment);
     if (!segment) {
       decoder->last_error = rigstream::make_error(ErrorCode::out_of_memory, "",
                                                   "out of memory while storing the decoded segment");
@@ -582,6 +618,14 @@ const char* rs_rig_string(const rs_segment* segment, size_t rig, int32_t which, 
 #undef RS_X_STRING
     default: return empty_string(length);
   }
+}
+
+const double* rs_segment_rig_table(const rs_segment* segment) {
+  return segment && !segment->rig_table.empty() ? segment->rig_table.data() : nullptr;
+}
+
+const char* rs_segment_rig_strings(const rs_segment* segment, size_t* length) {
+  return segment ? string_out(segment->rig_strings, length) : empty_string(length);
 }
 
 double rs_rig_start_frame(const rs_segment* segment, size_t rig) {

@@ -285,6 +285,15 @@ void add_codes(std::vector<JsConstant>& out) {
                  indices_object(string_names()), record_of(literal_union(string_names()))});
   out.push_back({"RIG_NUMS", "Index of each joint count in the C ABI (rs_rig_num).",
                  indices_object(num_names()), record_of(literal_union(num_names()))});
+  const Strings columns = {"startFrame", "endFrame", "nums", "decodedFields", "fieldOffsets",
+                           "fieldCounts", "stringLengths", "width"};
+  const Strings column_values = {
+      integer(static_cast<long long>(RS_RIG_COLUMN_START_FRAME)), integer(static_cast<long long>(RS_RIG_COLUMN_END_FRAME)),
+      integer(static_cast<long long>(RS_RIG_COLUMN_NUMS)), integer(static_cast<long long>(RS_RIG_COLUMN_DECODED_FIELDS)),
+      integer(static_cast<long long>(RS_RIG_COLUMN_FIELD_OFFSETS)), integer(static_cast<long long>(RS_RIG_COLUMN_FIELD_COUNTS)),
+      integer(static_cast<long long>(RS_RIG_COLUMN_STRING_LENGTHS)), integer(static_cast<long long>(RS_RIG_COLUMNS))};
+  out.push_back({"RIG_TABLE", "The first column of each part of a row of rs_segment_rig_table (RS_RIG_COLUMN_*) and the row's width.",
+                 frozen_object(columns, column_values), record_of(literal_union(columns))});
   const Strings options = metrics_option_names();
   out.push_back({"METRICS_OPTIONS", "Index of each metrics option in the C ABI (rs_metrics_set_option).",
                  indices_object(options), record_of("MetricsOptionName")});
