@@ -205,8 +205,8 @@ class Core {
     return utf8Decoder.decode(this.cString(this.x.rs_error_code_name(code)));
   }
 
-  // Writes the input once, into the decoder's own buffer that the parser then reads in place
-  // (rs_decoder_input_buffer: padded, reused from decode to decode); returns its size in bytes.
+  // Writes the input once, into the decoder's own buffer, where the payloads are decoded from
+  // (rs_decoder_input_buffer: reused from decode to decode); returns its size in bytes.
   // The view written through is made after the call that may grow memory, and dropped here.
   writeInput(input) {
     if (typeof input === 'string') return this.writeString(input);

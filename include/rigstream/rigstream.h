@@ -114,9 +114,9 @@ double rs_heap_used(void);
 /* ---- decoder ----------------------------------------------------------------------------- */
 
 /* A decoder with default options (Limits{} and a strict version check). NULL when out of memory.
- * It keeps its JSON parser, input buffer and decoded-payload buffer between decodes (about 7.5
- * bytes per input byte, for inputs up to 4 MiB), so decoding segment after segment does not
- * allocate them each time. */
+ * It keeps its JSON parser, input buffer, the compact text the parser reads and the
+ * decoded-payload buffer between decodes (about 3 bytes per input byte of a segment, for inputs
+ * up to 4 MiB), so decoding segment after segment does not allocate them each time. */
 rs_decoder* rs_decoder_create(void);
 
 /* Frees a decoder. Segments it returned stay valid (they own their data). NULL is a no-op. */

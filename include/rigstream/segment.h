@@ -156,9 +156,10 @@ struct DecodeOptions {
 // SegmentDecoder (same results, same errors).
 Result<Segment> decode_segment(const uint8_t* json, size_t size, const DecodeOptions& options = {});
 
-// Decodes segment after segment, keeping its scratch memory (the padded input, the JSON
-// parser's buffers and the decoded payloads, about 7.5 bytes per input byte) between calls instead of allocating
-// and faulting it in again each time; only each Segment's arena is new. Scratch is kept for
+// Decodes segment after segment, keeping its scratch memory (the input buffer of input_buffer(),
+// the compact text the JSON parser reads and its buffers, the decoded payloads: about 2.9 bytes
+// per input byte of a segment) between calls instead of allocating and faulting it in again each
+// time; only each Segment's arena is new. Scratch is kept for
 // inputs up to kMaxRetainedInputBytes; a larger input gets temporary buffers for that call, so
 // one huge segment does not pin its memory. Not thread-safe: one decoder per thread.
 class SegmentDecoder {
@@ -179,7 +180,7 @@ class SegmentDecoder {
   // The input without a copy: input_buffer(capacity) returns this decoder's own buffer of at
   // least `capacity` bytes followed by the JSON parser's padding (kInputPadding), or nullptr when
   // out of memory; write the JSON into its first bytes, then decode_in_place(size) with size <=
-  // capacity parses it where it lies (decode() copies its input there first). The buffer stays
+  // capacity parses it where it lies (as decode() parses the caller's bytes). The buffer stays
   // valid until the next input_buffer(), decode(), release_memory() or destruction; after
   // decode_in_place() its contents are unspecified. A buffer larger than
   // kMaxRetainedInputBytes is freed by decode_in_place(). Errors: invalid_argument when size
