@@ -154,7 +154,8 @@ struct SimdIsa {
 
   // Bytes operations (same contract for every instruction set):
   //   load_bytes, splat_bytes; equal, greater, less (signed bytes) give masks; bit_and, bit_or,
-  //   add (wrapping); all_lanes(mask): every lane set; any_lanes(mask): some lane set;
+  //   add (wrapping); all_lanes(mask): every lane set; any_lanes(a): some byte not zero (any
+  //   bytes, not only masks);
   //   first_lane(mask): index of the first set lane, 16 when none;
   //   where RIGSTREAM_SIMD_BYTE_LOOKUP is defined (WASM SIMD, NEON; SSE2 has no byte shuffle):
   //   high_nibbles(a): each byte shifted right by 4; lookup16(table, index): lane i is
@@ -373,7 +374,10 @@ struct SimdIsa {
     return vget_lane_u64(vreinterpret_u64_u8(vshrn_n_u16(vreinterpretq_u16_u32(mask.v), 4)), 0);
   }
   static RIGSTREAM_INLINE bool all_lanes(Bytes mask) { return nibble_mask(mask) == ~uint64_t{0}; }
-  static RIGSTREAM_INLINE bool any_lanes(Bytes mask) { return nibble_mask(mask) != 0; }
+  static RIGSTREAM_INLINE bool any_lanes(Bytes a) {  // any bytes, not only masks: fold, then test
+    const uint8x8_t folded = vorr_u8(vget_low_u8(u8(a)), vget_high_u8(u8(a)));
+    return vget_lane_u64(vreinterpret_u64_u8(folded), 0) != 0;
+  }
   static RIGSTREAM_INLINE Bytes high_nibbles(Bytes a) { return bytes(vshrq_n_u8(u8(a), 4)); }
   static RIGSTREAM_INLINE Bytes lookup16(Bytes table, Bytes index) {
 #if defined(__aarch64__)
