@@ -21,20 +21,30 @@ if(RIGSTREAM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# --- the zfp decoder alone (src/zfp/ and the error texts), for a target where nothing else is at
-# hand: tools/cross-check.sh builds it for AArch64 (-DRIGSTREAM_ZFP_ONLY=ON) with the corpus check
-# of native_tests/cross/ and runs that under qemu-user (docs/zfp-decoder.md, "Kernels on other
-# machines"). The normal builds compile the same files as part of rigstream_core below.
-option(RIGSTREAM_ZFP_ONLY "Build only the zfp decoder and its corpus check (cross builds)" OFF)
-if(RIGSTREAM_ZFP_ONLY)
-  file(GLOB RIGSTREAM_ZFP_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/zfp/*.cpp")
-  add_library(rigstream_zfp STATIC ${RIGSTREAM_ZFP_SOURCES} "${CMAKE_CURRENT_SOURCE_DIR}/src/error.cpp")
-  target_include_directories(rigstream_zfp PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
-                                           PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
-  target_compile_options(rigstream_zfp PRIVATE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+# --- the SIMD kernels alone (src/zfp/, src/base64/ over src/simd/, and the error texts), for a
+# target where nothing else is at hand: tools/cross-check.sh builds them for AArch64
+# (-DRIGSTREAM_KERNELS_ONLY=ON) with the zfp corpus check of native_tests/cross/ and the base64
+# tests, and runs both under qemu-user (docs/zfp-decoder.md, "Kernels on other machines"). The
+# normal builds compile the same files as part of rigstream_core below.
+option(RIGSTREAM_KERNELS_ONLY "Build only the zfp and base64 kernels and their checks (cross builds)" OFF)
+if(RIGSTREAM_KERNELS_ONLY)
+  file(GLOB RIGSTREAM_KERNEL_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/zfp/*.cpp"
+       "${CMAKE_CURRENT_SOURCE_DIR}/src/base64/*.cpp")
+  add_library(rigstream_kernels STATIC ${RIGSTREAM_KERNEL_SOURCES} "${CMAKE_CURRENT_SOURCE_DIR}/src/error.cpp")
+  target_include_directories(rigstream_kernels PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
+                                               PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+  target_compile_options(rigstream_kernels PRIVATE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
   add_executable(rigstream_zfp_corpus_check native_tests/cross/zfp_corpus_check.cpp)
   target_include_directories(rigstream_zfp_corpus_check PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/native_tests")
-  target_link_libraries(rigstream_zfp_corpus_check PRIVATE rigstream_zfp)
+  target_link_libraries(rigstream_zfp_corpus_check PRIVATE rigstream_kernels)
+  # Catch2 is header-only: its folder alone, linked into the build tree, so the cross compiler
+  # never sees the host's other headers.
+  set(RIGSTREAM_CATCH2_DIR "/usr/include/catch2" CACHE PATH "The host's Catch2 single-header folder")
+  file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/catch2-include")
+  file(CREATE_LINK "${RIGSTREAM_CATCH2_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/catch2-include/catch2" SYMBOLIC)
+  add_executable(rigstream_kernel_tests native_tests/main.cpp native_tests/test_base64.cpp)
+  target_include_directories(rigstream_kernel_tests SYSTEM PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/catch2-include")
+  target_link_libraries(rigstream_kernel_tests PRIVATE rigstream_kernels)
   return()
 endif()
 

@@ -1,7 +1,7 @@
 # cmake/aarch64-linux-gnu.cmake — toolchain for AArch64 Linux with Debian's cross compiler
 # (g++-aarch64-linux-gnu). Programs link statically so that qemu-user runs them without an
 # AArch64 root file system; CTest and add_test run them through qemu-aarch64. Used by
-# tools/cross-check.sh with -DRIGSTREAM_ZFP_ONLY=ON.
+# tools/cross-check.sh with -DRIGSTREAM_KERNELS_ONLY=ON.
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
