@@ -1,24 +1,14 @@
 // Decoded values equal libzfp's bit for bit: segments from an independent generator (the `zfp`
 // command-line tool, i.e. libzfp, plus JSON and base64 written here), both module variants, every
 // zfp mode, float32 and float64 streams, 1D/2D/3D layouts, per-rig frame ranges, the `rot` alias.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createDecoder, simdSupported } from 'rigstream';
-import { randomSegment, tempDir, firstBitDifference } from './helpers.mjs';
+import { bothModules, randomSegment, firstBitDifference } from './helpers.mjs';
 
 const FIELDS = ['loc', 'boneRot', 'boneOff', 'boneLen'];
-let tmp;
-const decoders = {};
-
-before(async () => {
-  tmp = tempDir();
-  decoders.scalar = await createDecoder({ simd: false });
-  if (simdSupported()) decoders.simd = await createDecoder({ simd: true });
-});
-after(() => {
-  for (const decoder of Object.values(decoders)) decoder.destroy();
-  tmp.cleanup();
-});
+const modules = bothModules();
+const { decoders } = modules;
 
 function assertSegmentEquals(segment, expected, context) {
   assert.equal(segment.version, expected.version, context);
@@ -50,7 +40,7 @@ test('SIMD is chosen where the engine validates it', async () => {
 
 for (let seed = 1; seed <= 16; seed++) {
   test(`random segment ${seed} decodes to libzfp's values in every variant`, () => {
-    const { json, expected } = randomSegment(seed, tmp.dir);
+    const { json, expected } = randomSegment(seed, modules.tmp.dir);
     for (const [variant, decoder] of Object.entries(decoders)) {
       const segment = decoder.decode(json);
       try {
@@ -63,7 +53,7 @@ for (let seed = 1; seed <= 16; seed++) {
 }
 
 test('string, Uint8Array, ArrayBuffer and DataView inputs decode alike', () => {
-  const { json, expected } = randomSegment(99, tmp.dir, { maxRigs: 2 });
+  const { json, expected } = randomSegment(99, modules.tmp.dir, { maxRigs: 2 });
   const bytes = new TextEncoder().encode(json);
   const padded = new Uint8Array(bytes.length + 7);
   padded.set(bytes, 3);
@@ -76,7 +66,7 @@ test('string, Uint8Array, ArrayBuffer and DataView inputs decode alike', () => {
 });
 
 test('a larger segment (23 rigs, 300 frames) matches libzfp', () => {
-  const { json, expected } = randomSegment(2024, tmp.dir, { maxRigs: 23, maxFrames: 300 });
+  const { json, expected } = randomSegment(2024, modules.tmp.dir, { maxRigs: 23, maxFrames: 300 });
   for (const decoder of Object.values(decoders)) {
     const segment = decoder.decode(json);
     assertSegmentEquals(segment, expected, `big ${decoder.variant}`);

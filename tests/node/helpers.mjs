@@ -6,6 +6,8 @@ import { mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'no
 import { tmpdir } from 'node:os';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
+import { before, after } from 'node:test';
+import { createDecoder, simdSupported } from 'rigstream';
 
 export const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 
@@ -26,6 +28,23 @@ export function runCli(args, input) {
 export function tempDir() {
   const dir = mkdtempSync(join(tmpdir(), 'rigstream-node-'));
   return { dir, cleanup: () => rmSync(dir, { recursive: true, force: true }) };
+}
+
+/** Registers before/after hooks that open both module variants ({scalar}, plus {simd} where the
+ *  engine has WASM SIMD) and a temporary folder; returns {decoders, tmp} for the tests (filled in
+ *  by the time they run). */
+export function bothModules() {
+  const state = { decoders: {}, tmp: null };
+  before(async () => {
+    state.tmp = tempDir();
+    state.decoders.scalar = await createDecoder({ simd: false });
+    if (simdSupported()) state.decoders.simd = await createDecoder({ simd: true });
+  });
+  after(() => {
+    for (const decoder of Object.values(state.decoders)) decoder.destroy();
+    state.tmp.cleanup();
+  });
+  return state;
 }
 
 /** Deterministic PRNG (mulberry32) so failures reproduce from the seed in the test name. */

@@ -2,23 +2,12 @@
 // strings it cuts out of the JSON (docs/format.md, "How a segment is parsed") 16 bytes at a time,
 // rigstream-scalar.wasm one at a time (src/simd/simd.h); both must give the same segment or the
 // same error (code, path, message with its offsets) for every damage near and inside payloads.
-import { test, before, after } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { createDecoder, simdSupported } from 'rigstream';
-import { randomSegment, tempDir, random } from './helpers.mjs';
+import { bothModules, randomSegment, random } from './helpers.mjs';
 
-let tmp;
-const decoders = {};
-
-before(async () => {
-  tmp = tempDir();
-  decoders.scalar = await createDecoder({ simd: false });
-  if (simdSupported()) decoders.simd = await createDecoder({ simd: true });
-});
-after(() => {
-  for (const decoder of Object.values(decoders)) decoder.destroy();
-  tmp.cleanup();
-});
+const modules = bothModules();
+const { decoders } = modules;
 
 // What a decode gives, as plain data: the error, or every rig's values.
 function outcome(decoder, text) {
@@ -51,7 +40,7 @@ const DAMAGE = ['"', '\\', ':', ' ', '=', '+', '/', '@', '[', '`', '{', '-', '_'
 test('the SIMD and scalar modules give the same results on segments damaged near and inside payloads', (t) => {
   if (!decoders.simd) return t.skip('no WASM SIMD in this engine');
   for (let seed = 1; seed <= 3; seed++) {
-    const { json } = randomSegment(seed, tmp.dir, { maxRigs: 2, maxFrames: 12 });
+    const { json } = randomSegment(seed, modules.tmp.dir, { maxRigs: 2, maxFrames: 12 });
     const rng = random(seed * 7919).next;
     assert.deepEqual(outcome(decoders.simd, json), outcome(decoders.scalar, json), `seed ${seed} undamaged`);
     let compared = 0;
