@@ -2,7 +2,7 @@
 # `npm test`: installs what is missing, builds, and runs every test suite.
 #   1. native Catch2 suite (ctest), Release build in build/
 #   2. the same suite under AddressSanitizer + UndefinedBehaviorSanitizer in build-asan/
-#   3. the zfp decoder built for AArch64, its NEON kernel run under qemu-user (tools/cross-check.sh)
+#   3. the zfp and base64 kernels built for AArch64, their NEON code run under qemu-user (tools/cross-check.sh)
 #   4. node --test suites (npm package through WASM), when present
 #   5. browser tests (playwright-core + Debian chromium), when present
 #   6. every libFuzzer target for FUZZ_SECONDS (default 30) seconds under ASan + UBSan
@@ -21,7 +21,7 @@ bash tools/native-build.sh build-asan -DRIGSTREAM_SANITIZE=ON -DCMAKE_BUILD_TYPE
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure -j "$jobs"
 
-echo "== the zfp decoder on AArch64: NEON and scalar kernels under qemu-user against libzfp's bits"
+echo "== the SIMD kernels on AArch64 under qemu-user: zfp (NEON, scalar) against libzfp's bits, base64 NEON against scalar"
 bash tools/cross-check.sh
 
 if [ -f tools/test-js.sh ]; then
