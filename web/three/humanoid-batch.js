@@ -8,7 +8,7 @@
 import * as THREE from 'three';
 import {
   HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINT_COUNT, OFFSET_JOINTS,
-  boneLengthsOf, offsetJointPosition,
+  HEAD_JOINT, boneLengthsOf, offsetJointPosition,
 } from './skeleton.js';
 import { colorForId, buildBoneSpaceHumanoidGeometry, skinScale, SKIN_MATERIAL, SKIN_RELATION, UNIFORM_SKIN_BONE } from './models.js';
 
@@ -208,6 +208,7 @@ function roundUpPowerOfTwo(n) {
 // joint positions P_i = P_parent + W_parent t_i, in float64, written with t_i and the skin scale.
 
 const worldQ = new Float64Array(JOINTS * 4);   // world rotations of the rig being posed
+const localQ = new Float64Array(4);            // R_i * q_i of the joint being posed
 const offsetIn = [0, 0, 0];
 const offsetOut = [0, 0, 0];
 
@@ -215,6 +216,14 @@ const offsetOut = [0, 0, 0];
 function applyFrameInverse(v, frameJoint) {
   const q = frameJoint * 4;
   rotateInto(-worldQ[q], -worldQ[q + 1], -worldQ[q + 2], worldQ[q + 3], v[0], v[1], v[2], v, 0);
+}
+
+// out[at..at+3] = a b (Hamilton product, xyzw).
+function mulQuatInto(ax, ay, az, aw, bx, by, bz, bw, out, at) {
+  out[at] = aw * bx + ax * bw + ay * bz - az * by;
+  out[at + 1] = aw * by - ax * bz + ay * bw + az * bx;
+  out[at + 2] = aw * bz + ax * by - ay * bx + az * bw;
+  out[at + 3] = aw * bw - ax * bx - ay * by - az * bz;
 }
 
 // out[at..at+2] = q v for a unit quaternion q (v + w t + u x t with u = q.xyz, t = 2 u x v).
@@ -243,23 +252,16 @@ function poseHumanoid(handle, pose, out, at) {
     const a = i * 4, c = i * 3;
     const rx = REST[a], ry = REST[a + 1], rz = REST[a + 2], rw = REST[a + 3];
     const qx = rot[a], qy = rot[a + 1], qz = rot[a + 2], qw = rot[a + 3];
-    // local = R_i * q_i
-    const lx = rw * qx + rx * qw + ry * qz - rz * qy;
-    const ly = rw * qy - rx * qz + ry * qw + rz * qx;
-    const lz = rw * qz + rx * qy - ry * qx + rz * qw;
-    const lw = rw * qw - rx * qx - ry * qy - rz * qz;
+    mulQuatInto(rx, ry, rz, rw, qx, qy, qz, qw, localQ, 0);  // local = R_i * q_i
     const p = PARENTS[i];
     let tx = 0, ty = 0, tz = 0;
     if (p < 0) {
-      worldQ[a] = lx; worldQ[a + 1] = ly; worldQ[a + 2] = lz; worldQ[a + 3] = lw;
+      worldQ[a] = localQ[0]; worldQ[a + 1] = localQ[1]; worldQ[a + 2] = localQ[2]; worldQ[a + 3] = localQ[3];
       P[0] = pose.loc[0]; P[1] = pose.loc[1]; P[2] = pose.loc[2];
     } else {
       const b = p * 4;
       const px = worldQ[b], py = worldQ[b + 1], pz = worldQ[b + 2], pw = worldQ[b + 3];
-      worldQ[a] = pw * lx + px * lw + py * lz - pz * ly;
-      worldQ[a + 1] = pw * ly - px * lz + py * lw + pz * lx;
-      worldQ[a + 2] = pw * lz + px * ly - py * lx + pz * lw;
-      worldQ[a + 3] = pw * lw - px * lx - py * ly - pz * lz;
+      mulQuatInto(px, py, pz, pw, localQ[0], localQ[1], localQ[2], localQ[3], worldQ, a);
       // where joint i sits in its parent's frame: along the parent bone, or from the pose's offset
       const offset = poseOffset(pose, i);
       if (offset) {
@@ -327,7 +329,7 @@ export class BatchedHumanoid {
 
   /** Where a label goes: above the head. */
   labelAnchor(target) {
-    return this._world(JOINTS - 1, target).add(tmpVector.set(0, this.lengths[JOINTS - 1] + 0.25, 0));
+    return this._world(HEAD_JOINT, target).add(tmpVector.set(0, this.lengths[HEAD_JOINT] + 0.25, 0));
   }
 
   dispose() {

@@ -7,7 +7,7 @@ import { idGroup, groupColor, numberShade } from './colors.js';
 import {
   HUMANOID_PARENTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINTS, HUMANOID_JOINT_COUNT,
   OFFSET_JOINTS, DEFAULT_OFFSETS, DEFAULT_BONE_LENGTHS, boneLengthsOf, isHumanoidRig, isBallRig,
-  offsetJointPosition, worldRotations,
+  offsetJointPosition, worldRotations, HEAD_JOINT,
 } from './skeleton.js';
 
 // Next joint along each chain: the skin around a joint blends with it.
@@ -30,7 +30,6 @@ const BONE_SHAPE = [
   null,                                                  // head: a sphere, see headPiece
 ];
 const BLEND = 0.25; // fraction of a bone's length over which its skin blends with a neighbour
-const HEAD = 19;
 
 /** The humanoids' material settings (besides colour): the batched player uses them too. */
 export const SKIN_MATERIAL = Object.freeze({ roughness: 0.7, metalness: 0.05 });
@@ -126,7 +125,7 @@ export class HumanoidModel {
 
   /** Where a label goes: above the head. */
   labelAnchor(target) {
-    return this.bones[19].getWorldPosition(target).add(tmpV.set(0, this.lengths[19] + 0.25, 0));
+    return this.bones[HEAD_JOINT].getWorldPosition(target).add(tmpV.set(0, this.lengths[HEAD_JOINT] + 0.25, 0));
   }
 
   dispose() {
@@ -200,7 +199,7 @@ function boneSpacePiece(geometry, i, length, rigidToPelvis) {
 
 // The length of the skin piece around bone i: tubes and head never shrink to nothing.
 function skinLength(i, length) {
-  return Math.max(length, i === HEAD ? 0.05 : 0.02);
+  return Math.max(length, i === HEAD_JOINT ? 0.05 : 0.02);
 }
 
 /** How much the skin piece of bone i built for bone length `length` is larger than the one built
@@ -211,10 +210,10 @@ export function skinScale(i, length) {
 }
 
 /** Does bone i's piece scale in every direction (the head) rather than along the bone? */
-export const UNIFORM_SKIN_BONE = HEAD;
+export const UNIFORM_SKIN_BONE = HEAD_JOINT;
 
 function bonePiece(i, length) {
-  return i === HEAD ? headPiece(length) : tubePiece(i, length);
+  return i === HEAD_JOINT ? headPiece(length) : tubePiece(i, length);
 }
 
 function tubePiece(i, length) {
@@ -229,7 +228,7 @@ function tubePiece(i, length) {
 
 // A sphere slightly forward: all of it in proportion to the head's length.
 function headPiece(length) {
-  const r = skinLength(HEAD, length) * 0.5;
+  const r = skinLength(HEAD_JOINT, length) * 0.5;
   const g = new THREE.SphereGeometry(r, 12, 8);
   g.scale(0.85, 1, 0.95);
   g.translate(0, r, 0.1 * r);

@@ -57,6 +57,8 @@ export class RigPlayer extends EventTarget {
     this._humanoids = null;      // HumanoidBatch: every humanoid in one draw call (made on first use)
     // The frame loop allocates nothing: one visitor, one lookup result, a stamp per posed rig.
     this._frameStamp = 0;
+    this._frameWhole = 0;        // floor(frame) and its fraction, once per pose pass
+    this._frameFraction = 0;
     this._posedAt = new Map();   // rig id -> the _frameStamp it was last posed at
     this._posedCount = 0;
     this._presenceChanged = false;
@@ -211,10 +213,12 @@ export class RigPlayer extends EventTarget {
   // bone texture); the present set is rebuilt only when it changed.
   _apply() {
     this._frameStamp++;
+    this._frameWhole = Math.floor(this.frame);
+    this._frameFraction = this.frame - this._frameWhole;
     this._posedCount = 0;
     this._presenceChanged = false;
     if (this._humanoids) this._humanoids.beginFrame();
-    this.timeline.forEachRigAt(Math.floor(this.frame), this._visitRig);
+    this.timeline.forEachRigAt(this._frameWhole, this._visitRig);
     if (this._humanoids) this._humanoids.endFrame();
     if (this._presenceChanged || this._posedCount !== this._present.size) this._updatePresent();
     this._emitTimeUpdate();
@@ -235,7 +239,7 @@ export class RigPlayer extends EventTarget {
     this._posedAt.set(id, this._frameStamp);
     this._posedCount++;
     if (!this._present.has(id)) this._presenceChanged = true;
-    const f0 = Math.floor(this.frame), t = this.frame - f0;
+    const f0 = this._frameWhole, t = this._frameFraction;  // of this pass (_apply)
     const pose = this._poseBuffer(id, rig);
     let next = null;
     if (t > 0) {

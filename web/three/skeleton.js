@@ -11,6 +11,9 @@ export {
   DEFAULT_BONE_LENGTHS, DEFAULT_OFFSETS, OFFSET_JOINTS,
 };
 
+/** The head's joint (its bone carries the head's skin piece, and labels go above it). */
+export const HEAD_JOINT = HUMANOID_JOINTS.indexOf('baseHead');
+
 /** Where offset joint `joint` (a key of OFFSET_JOINTS) sits in its parent bone's frame
  *  (docs/skeleton.md, "Positions"): `offset` is its world-space boneOff vector, or null for the
  *  model default (already in that frame); applyFrameInverse(v, frameJoint) turns [x, y, z] from
