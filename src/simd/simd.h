@@ -5,8 +5,11 @@
 //   ScalarIsa: plain C++ with 64-bit words (every target; the reference the others must equal)
 // A kernel is written once against this interface and instantiated for one or both.
 //
-//   Planes  16 byte lanes collecting up to 8 bit planes of 16 coefficients, lane i for
-//           coefficient i, the newest plane in bit 0 (push_plane shifts the older ones up).
+//   Planes  16 byte lanes collecting up to 8 bit planes of 16 coefficients, one lane per
+//           coefficient, the newest plane in bit 0 (push_plane shifts the older ones up).
+//           Which lane holds which coefficient is the instruction set's own choice (SimdIsa
+//           interleaves them, see kPlaneSelect); store_lanes and widen_lanes give them back in
+//           coefficient order.
 //   I32x4   four 32-bit integers with wrapping add/sub, shifts, a 4x4 transpose and the
 //           conversion to float (round to nearest, as static_cast).
 //   Bytes   16 bytes (SimdIsa only): compares, masks and the sextet packing of base64; the text
@@ -152,6 +155,13 @@ struct SimdIsa {
     V v;
   };
 
+  // Planes layout: 16-bit lane j holds coefficient j in its low byte and coefficient 8 + j in
+  // its high byte. A plane's 16 bits then reach every lane with one 16-bit broadcast (the low
+  // byte of each copy holds bits 0-7, the high byte bits 8-15) and one AND with these selectors
+  // (bit j in both bytes of lane j), instead of a byte shuffle per plane; store_lanes and
+  // widen_lanes undo the interleave once per 8 planes.
+  static constexpr uint16_t kPlaneSelect[8] = {0x0101, 0x0202, 0x0404, 0x0808, 0x1010, 0x2020, 0x4040, 0x8080};
+
   // Bytes operations (same contract for every instruction set):
   //   load_bytes, splat_bytes; equal, greater, less (signed bytes) give masks; bit_and, bit_or,
   //   add (wrapping); all_lanes(mask): every lane set; any_lanes(a): some byte not zero (any
@@ -166,17 +176,23 @@ struct SimdIsa {
 #if defined(RIGSTREAM_SIMD_SSE2)
   static RIGSTREAM_INLINE Planes no_planes() { return Planes{_mm_setzero_si128()}; }
   static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
-    // bytes 0-7 = low byte of `bits`, bytes 8-15 = high byte; a lane is all ones where its bit is set
-    __m128i b = _mm_cvtsi32_si128(static_cast<int>(bits));
-    b = _mm_unpacklo_epi8(b, b);
-    b = _mm_unpacklo_epi16(b, b);
-    b = _mm_shuffle_epi32(b, 0x50);
-    const __m128i select = _mm_set1_epi64x(static_cast<long long>(0x8040201008040201ull));
-    const __m128i set = _mm_cmpeq_epi8(_mm_and_si128(b, select), select);
+    const __m128i b = _mm_set1_epi16(static_cast<short>(bits));
+    const __m128i select = _mm_setr_epi16(kPlaneSelect[0], kPlaneSelect[1], kPlaneSelect[2], kPlaneSelect[3],
+                                          kPlaneSelect[4], kPlaneSelect[5], kPlaneSelect[6],
+                                          static_cast<short>(kPlaneSelect[7]));
+    const __m128i set = _mm_cmpeq_epi8(_mm_and_si128(b, select), select);  // all ones where set
     return Planes{_mm_sub_epi8(_mm_add_epi8(p.v, p.v), set)};  // 2 * lane + bit (set is -1)
   }
+  // The coefficients as bytes 0-7 (low bytes of the 16-bit lanes) and 8-15 (high bytes), each
+  // zero-extended to 16 bits.
+  static RIGSTREAM_INLINE void split_lanes(Planes p, __m128i& low, __m128i& high) {
+    low = _mm_and_si128(p.v, _mm_set1_epi16(0xff));
+    high = _mm_srli_epi16(p.v, 8);
+  }
   static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) {
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), p.v);
+    __m128i low, high;
+    split_lanes(p, low, high);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out), _mm_packus_epi16(low, high));
   }
   static RIGSTREAM_INLINE I32x4 load(const int32_t* p) {
     return I32x4{_mm_loadu_si128(reinterpret_cast<const __m128i*>(p))};
@@ -198,7 +214,8 @@ struct SimdIsa {
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     const __m128i zero = _mm_setzero_si128();
     const __m128i count = _mm_cvtsi32_si128(static_cast<int>(k));
-    const __m128i lo = _mm_unpacklo_epi8(p.v, zero), hi = _mm_unpackhi_epi8(p.v, zero);
+    __m128i lo, hi;
+    split_lanes(p, lo, hi);
     out[0].v = _mm_sll_epi32(_mm_unpacklo_epi16(lo, zero), count);
     out[1].v = _mm_sll_epi32(_mm_unpackhi_epi16(lo, zero), count);
     out[2].v = _mm_sll_epi32(_mm_unpacklo_epi16(hi, zero), count);
@@ -250,13 +267,19 @@ struct SimdIsa {
 #elif defined(RIGSTREAM_SIMD_WASM)
   static RIGSTREAM_INLINE Planes no_planes() { return Planes{wasm_i32x4_splat(0)}; }
   static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
-    const v128_t b = wasm_i8x16_shuffle(wasm_i16x8_splat(static_cast<int16_t>(bits)),
-                                        wasm_i16x8_splat(0), 0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1);
-    const v128_t select = wasm_i64x2_splat(static_cast<int64_t>(0x8040201008040201ull));
-    const v128_t set = wasm_i8x16_eq(wasm_v128_and(b, select), select);
-    return Planes{wasm_i8x16_sub(wasm_i8x16_add(p.v, p.v), set)};  // 2 * lane + bit (set is -1)
+    const v128_t b = wasm_i16x8_splat(static_cast<int16_t>(bits));
+    const v128_t select = wasm_u16x8_make(kPlaneSelect[0], kPlaneSelect[1], kPlaneSelect[2], kPlaneSelect[3],
+                                          kPlaneSelect[4], kPlaneSelect[5], kPlaneSelect[6], kPlaneSelect[7]);
+    // 1 where the lane's bit is set: the minimum with 1 of the selected bit. Written as
+    // 2 * lane - (mask), clang turned the compare into a not-equal and the doubling into a
+    // masked byte shift, which V8 lowers to 12 instructions; these are 4. A 16-bit shift of
+    // the lanes is exact: before the eighth push a lane holds 7 planes, so its top bit is 0.
+    const v128_t bit = wasm_u8x16_min(wasm_v128_and(b, select), wasm_u8x16_splat(1));
+    return Planes{wasm_v128_or(wasm_i16x8_shl(p.v, 1), bit)};
   }
-  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) { wasm_v128_store(out, p.v); }
+  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) {
+    wasm_v128_store(out, wasm_i8x16_shuffle(p.v, p.v, 0, 2, 4, 6, 8, 10, 12, 14, 1, 3, 5, 7, 9, 11, 13, 15));
+  }
   static RIGSTREAM_INLINE I32x4 load(const int32_t* p) { return I32x4{wasm_v128_load(p)}; }
   static RIGSTREAM_INLINE void store(int32_t* p, I32x4 v) { wasm_v128_store(p, v.v); }
   static RIGSTREAM_INLINE I32x4 add(I32x4 a, I32x4 b) { return I32x4{wasm_i32x4_add(a.v, b.v)}; }
@@ -269,7 +292,7 @@ struct SimdIsa {
   static RIGSTREAM_INLINE I32x4 shl(I32x4 a, uint32_t n) { return I32x4{wasm_i32x4_shl(a.v, n)}; }
   static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) { return I32x4{wasm_i32x4_shr(a.v, 1)}; }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
-    const v128_t lo = wasm_u16x8_extend_low_u8x16(p.v), hi = wasm_u16x8_extend_high_u8x16(p.v);
+    const v128_t lo = wasm_v128_and(p.v, wasm_i16x8_splat(0xff)), hi = wasm_u16x8_shr(p.v, 8);
     out[0].v = wasm_i32x4_shl(wasm_u32x4_extend_low_u16x8(lo), k);
     out[1].v = wasm_i32x4_shl(wasm_u32x4_extend_high_u16x8(lo), k);
     out[2].v = wasm_i32x4_shl(wasm_u32x4_extend_low_u16x8(hi), k);
@@ -318,13 +341,16 @@ struct SimdIsa {
 #else  // NEON
   static RIGSTREAM_INLINE Planes no_planes() { return Planes{vdupq_n_u32(0)}; }
   static RIGSTREAM_INLINE Planes push_plane(Planes p, uint32_t bits) {
-    const uint8x16_t b = vcombine_u8(vdup_n_u8(static_cast<uint8_t>(bits)), vdup_n_u8(static_cast<uint8_t>(bits >> 8)));
-    const uint8x16_t select = vreinterpretq_u8_u64(vdupq_n_u64(0x8040201008040201ull));
+    const uint8x16_t b = vreinterpretq_u8_u16(vdupq_n_u16(static_cast<uint16_t>(bits)));
+    const uint8x16_t select = vreinterpretq_u8_u16(vld1q_u16(kPlaneSelect));
     const uint8x16_t set = vtstq_u8(b, select);
     const uint8x16_t lanes = vreinterpretq_u8_u32(p.v);
     return Planes{vreinterpretq_u32_u8(vsubq_u8(vaddq_u8(lanes, lanes), set))};
   }
-  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) { vst1q_u8(out, vreinterpretq_u8_u32(p.v)); }
+  static RIGSTREAM_INLINE void store_lanes(Planes p, uint8_t* out) {
+    const uint16x8_t v = vreinterpretq_u16_u32(p.v);
+    vst1q_u8(out, vcombine_u8(vmovn_u16(v), vshrn_n_u16(v, 8)));
+  }
   static RIGSTREAM_INLINE I32x4 load(const int32_t* p) { return I32x4{vreinterpretq_u32_s32(vld1q_s32(p))}; }
   static RIGSTREAM_INLINE void store(int32_t* p, I32x4 v) { vst1q_s32(p, vreinterpretq_s32_u32(v.v)); }
   static RIGSTREAM_INLINE I32x4 add(I32x4 a, I32x4 b) { return I32x4{vaddq_u32(a.v, b.v)}; }
@@ -339,8 +365,8 @@ struct SimdIsa {
     return I32x4{vreinterpretq_u32_s32(vshrq_n_s32(vreinterpretq_s32_u32(a.v), 1))};
   }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
-    const uint8x16_t bytes = vreinterpretq_u8_u32(p.v);
-    const uint16x8_t lo = vmovl_u8(vget_low_u8(bytes)), hi = vmovl_u8(vget_high_u8(bytes));
+    const uint16x8_t v = vreinterpretq_u16_u32(p.v);
+    const uint16x8_t lo = vandq_u16(v, vdupq_n_u16(0xff)), hi = vshrq_n_u16(v, 8);
     const int32x4_t count = vdupq_n_s32(static_cast<int32_t>(k));
     out[0].v = vshlq_u32(vmovl_u16(vget_low_u16(lo)), count);
     out[1].v = vshlq_u32(vmovl_u16(vget_high_u16(lo)), count);
