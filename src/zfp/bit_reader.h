@@ -42,6 +42,16 @@ class BitReader {
   }
   RIGSTREAM_INLINE void advance(uint64_t n) { position_ += n; }
 
+  // Whether the next `bits` bits and the 8-byte loads that read them lie inside the input: a
+  // caller that checks this once for a block's most bits may then use peek_inside() throughout.
+  bool has_room(uint64_t bits) const { return (position_ + bits) / 8 + 8 <= size_; }
+  // peek() without the bounds test, for positions has_room() vouched for.
+  RIGSTREAM_INLINE uint64_t peek_inside() const {
+    uint64_t w;
+    std::memcpy(&w, data_ + (position_ >> 3), 8);
+    return from_little_endian(w) >> (position_ & 7);
+  }
+
   RIGSTREAM_INLINE uint32_t read_bit() {
     const uint32_t bit = static_cast<uint32_t>(peek() & 1u);
     ++position_;

@@ -47,6 +47,14 @@ struct Traits<double> {
   static constexpr UInt negabinary_mask = 0xaaaaaaaaaaaaaaaaull;
 };
 
+// The number of zeros below the lowest one of a window, at most 63: a sentinel bit stands in
+// for "no one" (64), which no caller tells apart from 63 since every count is compared with
+// limits up to kWindowBits. (ctz of 0 is undefined, so `w ? ctz(w) : 64` costs a test and a
+// select per run.)
+RIGSTREAM_INLINE uint32_t zeros_before_one(uint64_t w) {
+  return static_cast<uint32_t>(__builtin_ctzll(w | (uint64_t{1} << 63)));
+}
+
 // Reads the zeros of a run-length code up to and including its terminating one, a window of
 // bits at a time: each zero moves to the next coefficient, and the run also ends without a one
 // when the last coefficient or the bit budget is reached (the one is then implied, as in zfp).
@@ -57,8 +65,7 @@ RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bit
   for (;;) {
     const uint32_t limit = (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
     if (limit == 0) return n;
-    const uint64_t w = in.peek();
-    const uint32_t zeros = w ? static_cast<uint32_t>(__builtin_ctzll(w)) : 64;
+    const uint32_t zeros = zeros_before_one(in.peek());
     if (zeros >= limit && limit <= window) {  // out of room before any one
       in.advance(limit);
       bits -= limit;
@@ -80,13 +87,14 @@ RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bit
 // takes at most n + 2 (Size - n) + 1 <= 2 Size + 1 = 33 bits, so the window always holds it and
 // the loop needs no refill. Returns the plane as a mask; `n` and `bits` are updated. Without a
 // `Budget` (maxbits no block can reach) the budget is never the limit and is not tracked.
-template <uint32_t Size, bool Budget>
+// `Inside`: the caller made sure the whole block lies inside the input (BitReader::has_room).
+template <uint32_t Size, bool Budget, bool Inside>
 RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
   static_assert(2 * Size + 1 <= BitReader::kWindowBits, "a plane must fit one window");
-  uint64_t w = in.peek();
+  uint64_t w = Inside ? in.peek_inside() : in.peek();
   const uint32_t m = !Budget || n < bits ? n : bits;
   if (Budget) bits -= m;
-  uint64_t x = w & BitReader::low_mask(m);
+  uint64_t x = w & ((uint64_t{1} << m) - 1);  // m <= Size < 64
   w >>= m;
   uint32_t used = m;
   while (n < Size && (!Budget || bits)) {
@@ -96,7 +104,7 @@ RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_
     ++used;
     if (!significant) break;
     const uint32_t limit = !Budget || (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
-    const uint32_t zeros = w ? static_cast<uint32_t>(__builtin_ctzll(w)) : 64;
+    const uint32_t zeros = zeros_before_one(w);
     const uint32_t run = zeros < limit ? zeros : limit;  // zeros before the next significant one
     const uint32_t consumed = zeros < limit ? zeros + 1 : limit;  // its one, unless implied
     w >>= consumed;
@@ -176,7 +184,7 @@ struct CoefficientSink<Isa, uint32_t, Size> {
 // Blocks of up to 64 coefficients collect each plane as a mask and push it into byte lanes
 // (Isa::Planes, 16 coefficients each); every eighth plane the lanes are widened, shifted to their
 // plane and added to the coefficients, instead of adding every set bit to its coefficient.
-template <class Isa, class UInt, uint32_t Size, bool Budget>
+template <class Isa, class UInt, uint32_t Size, bool Budget, bool Inside = false>
 uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
@@ -195,7 +203,7 @@ uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt
     --k;
     uint64_t x;
     if constexpr (Size <= 16) {
-      x = decode_small_plane<Size, Budget>(in, n, bits);
+      x = decode_small_plane<Size, Budget, Inside>(in, n, bits);
     } else {
       x = decode_large_plane<Size>(in, n, bits);
     }
@@ -249,8 +257,14 @@ uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, 
   if constexpr (Size <= 16) {
     // Fixed-accuracy and fixed-precision streams have a budget no block can use up: every plane
     // takes at most 2 Size + 1 bits. Such blocks decode without tracking it.
+    // A block that cannot reach the end of the input reads its planes without bounds tests
+    // (all but the last few blocks of a stream).
     constexpr uint32_t most_bits = 8 * sizeof(UInt) * (2 * Size + 1);
-    if (maxbits >= most_bits) return decode_ints<Isa, UInt, Size, false>(in, maxbits, maxprec, data);
+    if (maxbits >= most_bits) {
+      if (in.has_room(most_bits)) return decode_ints<Isa, UInt, Size, false, true>(in, maxbits, maxprec, data);
+      return decode_ints<Isa, UInt, Size, false>(in, maxbits, maxprec, data);
+    }
+    if (in.has_room(maxbits)) return decode_ints<Isa, UInt, Size, true, true>(in, maxbits, maxprec, data);
     return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
   } else if constexpr (Size <= 64) {
     return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
