@@ -3,6 +3,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
 
 #include "rigstream/zfp_decoder.h"
 #include "zfp/bit_reader.h"
@@ -164,6 +165,20 @@ class BlockDecoder {
   bool reversible_;
 };
 
+// One row of a block (x fastest) into the output. A whole row is a copy of a fixed size, which
+// compilers do inline; a loop of a variable length becomes a memcpy call, a library function in
+// WebAssembly (it was 5 % of a decode there).
+template <class Scalar, class Out>
+inline void copy_row(Out* dst, const Scalar* src, uint64_t count) {
+  if constexpr (std::is_same_v<Scalar, Out>) {
+    if (count == 4) {
+      std::memcpy(dst, src, 4 * sizeof(Out));
+      return;
+    }
+  }
+  for (uint64_t x = 0; x < count; ++x) dst[x] = static_cast<Out>(src[x]);
+}
+
 // Copies the valid part of a decoded block into the output array.
 template <class Scalar, class Out, int Dims>
 void scatter(const Scalar* block, Out* out, const uint64_t* size, const uint64_t* origin) {
@@ -177,11 +192,9 @@ void scatter(const Scalar* block, Out* out, const uint64_t* size, const uint64_t
   for (int d = 0; d < Dims; ++d) base += origin[d] * stride[d];
   for (uint64_t w = 0; w < extent[3]; ++w)
     for (uint64_t z = 0; z < extent[2]; ++z)
-      for (uint64_t y = 0; y < extent[1]; ++y) {
-        const Scalar* src = block + 64 * w + 16 * z + 4 * y;
-        Out* dst = out + base + w * stride[3] + z * stride[2] + y * stride[1];
-        for (uint64_t x = 0; x < extent[0]; ++x) dst[x] = static_cast<Out>(src[x]);
-      }
+      for (uint64_t y = 0; y < extent[1]; ++y)
+        copy_row(out + base + w * stride[3] + z * stride[2] + y * stride[1],
+                 block + 64 * w + 16 * z + 4 * y, extent[0]);
 }
 
 Error stream_error(ErrorCode code, const std::string& message) { return make_error(code, "", message); }
