@@ -87,11 +87,26 @@ Error check_header(const RawSegment& raw, const Limits& limits, uint64_t& frames
 constexpr uint64_t kMaxArenaValues = static_cast<uint64_t>(SIZE_MAX / sizeof(float) / 2);
 
 // One field of one rig after its zfp header has been read and matched, ready to decode.
+// Where a rig or one of its members is in the document ("rigs[3]", "rigs[3].boneRot"), made
+// into text only when an error names it: formatting it for every rig and field, for text no
+// successful decode shows, was a few per cent of a WebAssembly decode (vsnprintf, string growth).
+struct DocPath {
+  size_t rig = 0;                // the rig's index in the JSON "rigs" array
+  std::string_view member = {};  // one of its keys (a static string), or empty for the rig
+
+  DocPath at(std::string_view key) const { return DocPath{rig, key}; }
+  std::string text() const {
+    std::string path = "rigs[" + std::to_string(rig) + "]";
+    if (!member.empty()) path.append(".").append(member);
+    return path;
+  }
+};
+
 struct PlannedField {
   const uint8_t* bytes = nullptr;  // the decoded payload, in Plan::payload
   size_t size = 0;
   zfp::Header header;
-  std::string path;
+  DocPath path;
   size_t rig = 0;         // its rig's index in Segment::rigs
   size_t json_index = 0;  // its rig's index in the JSON "rigs" array
 };
@@ -115,34 +130,32 @@ struct RigRequest {
   bool decodes(Field field) const { return keep && (fields & field_bit(field)); }
 };
 
-std::string rig_path(size_t index) { return format("rigs[%zu]", index); }
-
-Error check_rig_range(const RawRig& raw, const std::string& path, const Segment& seg, Rig& rig) {
+Error check_rig_range(const RawRig& raw, const DocPath& path, const Segment& seg, Rig& rig) {
   rig.startFrame = raw.start_frame.present ? raw.start_frame.value : seg.startFrame;
   rig.endFrame = raw.end_frame.present ? raw.end_frame.value : seg.endFrame;
   if (rig.endFrame < rig.startFrame)
-    return make_error(ErrorCode::bad_frame_range, path + ".endFrame",
+    return make_error(ErrorCode::bad_frame_range, path.at("endFrame").text(),
                       format("%lld is before the rig's startFrame %lld",
                              static_cast<ll>(rig.endFrame), static_cast<ll>(rig.startFrame)));
   if (rig.startFrame < seg.startFrame)
-    return make_error(ErrorCode::bad_frame_range, path + ".startFrame",
+    return make_error(ErrorCode::bad_frame_range, path.at("startFrame").text(),
                       format("%lld is before the header's startFrame %lld",
                              static_cast<ll>(rig.startFrame), static_cast<ll>(seg.startFrame)));
   if (rig.endFrame > seg.endFrame)
-    return make_error(ErrorCode::bad_frame_range, path + ".endFrame",
+    return make_error(ErrorCode::bad_frame_range, path.at("endFrame").text(),
                       format("%lld is after the header's endFrame %lld",
                              static_cast<ll>(rig.endFrame), static_cast<ll>(seg.endFrame)));
   return {};
 }
 
-// How many values a field must hold, and that product in words ("26 frames x 20 rotations x 4").
+// How many values a field must hold (count_words puts the product in words for errors).
 struct Expected {
   uint64_t count = 0;
   bool overflow = false;
-  std::string why;
 };
 
-// The count expected_value_count() requires, in words for the error message.
+// The count expected_value_count() requires, in words for the error message ("26 frames x 20
+// rotations x 4").
 std::string count_words(Field field, const Rig& rig) {
   const ull frames = rig.frame_count();
   switch (field) {
@@ -157,24 +170,24 @@ std::string count_words(Field field, const Rig& rig) {
 Expected expected_values(Field field, const Rig& rig) {
   Expected e;
   e.overflow = !expected_value_count(field, rig, e.count);
-  e.why = count_words(field, rig);
   return e;
 }
 
-Error check_limits(const Expected& expected, const std::string& path, const Limits& limits,
-                   uint64_t total_before) {
+Error check_limits(Field field, const Rig& rig, const Expected& expected, const DocPath& where,
+                   const Limits& limits, uint64_t total_before) {
   if (expected.overflow || expected.count > limits.max_values_per_field)
-    return make_error(ErrorCode::limit_exceeded, path,
+    return make_error(ErrorCode::limit_exceeded, where.text(),
                       format("needs %s values, more than the limit of %llu per field",
-                             expected.why.c_str(), static_cast<ull>(limits.max_values_per_field)));
+                             count_words(field, rig).c_str(),
+                             static_cast<ull>(limits.max_values_per_field)));
   if (expected.count > limits.max_total_values - total_before ||
       total_before > limits.max_total_values)
-    return make_error(ErrorCode::limit_exceeded, path,
+    return make_error(ErrorCode::limit_exceeded, where.text(),
                       format("brings the segment above the limit of %llu decoded values",
                              static_cast<ull>(limits.max_total_values)));
   // Limits may be raised beyond what a 32-bit (WASM) size_t can index.
   if (expected.count > kMaxArenaValues - total_before)
-    return make_error(ErrorCode::out_of_memory, path,
+    return make_error(ErrorCode::out_of_memory, where.text(),
                       "brings the segment above the memory this platform can address");
   return {};
 }
@@ -198,8 +211,8 @@ std::string shape_text(const zfp::Header& header) {
   return text;
 }
 
-Error with_path(Error error, const std::string& path) {
-  error.path = path;
+Error with_path(Error error, const DocPath& path) {
+  error.path = path.text();
   return error;
 }
 
@@ -221,27 +234,29 @@ Error read_field_header(const PlannedField& field, const detail::ZfpSpec& spec,
 
 // The checks of one field that need only the JSON (limits, presence): they apply whether or
 // not the field is decoded, so a selection never changes which documents are rejected.
-Error check_field_json(Field field, const detail::RawField& text, const std::string& path,
+Error check_field_json(Field field, const Rig& rig, const detail::RawField& text, const DocPath& path,
                        const Expected& expected, const Limits& limits, Plan& plan, bool& empty) {
-  if (Error e = check_limits(expected, path, limits, plan.checked_values); failed(e)) return e;
+  if (Error e = check_limits(field, rig, expected, path, limits, plan.checked_values); failed(e)) return e;
   // The base64 text ends before any NUL terminators (base64.h): "\u0000" alone is "".
   const size_t payload_size =
       text.present ? base64::size_without_trailing_nuls(text.text.data(), text.text.size()) : 0;
   empty = payload_size == 0 && expected.count == 0;  // absent (an empty string counts as absent)
-  if (!empty && !text.present) return make_error(ErrorCode::missing_key, path, required_because(field));
+  if (!empty && !text.present) return make_error(ErrorCode::missing_key, path.text(), required_because(field));
   plan.checked_values += expected.count;
   return {};
 }
 
-Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, const std::string& base,
+Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, const DocPath& rig_path,
                  const Limits& limits, const RigRequest& request, Rig& rig, Plan& plan) {
   const int f = static_cast<int>(field);
   const detail::RawField& text = raw.fields[f];
-  const std::string path =
-      base + "." + (text.present ? std::string(text.key) : std::string(field_name(field)));
+  // The key as written: the field's name or the one alias (static strings, unlike text.key).
+  const DocPath path = rig_path.at(text.present && text.key == detail::kBoneRotAlias
+                                       ? detail::kBoneRotAlias
+                                       : std::string_view(field_name(field)));
   const Expected expected = expected_values(field, rig);
   bool empty = false;
-  if (Error e = check_field_json(field, text, path, expected, limits, plan, empty); failed(e))
+  if (Error e = check_field_json(field, rig, text, path, expected, limits, plan, empty); failed(e))
     return e;
   if (!request.decodes(field)) return {};  // skipped: no base64, no zfp (range stays empty)
   rig.decoded_fields |= field_bit(field);
@@ -263,9 +278,9 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
   if (Error e = read_field_header(planned, spec, expected, limits, planned.header); failed(e))
     return e;
   if (planned.header.value_count() != expected.count)
-    return make_error(ErrorCode::count_mismatch, path,
+    return make_error(ErrorCode::count_mismatch, path.text(),
                       format("expected %llu values (%s), the zfp stream holds %s",
-                             static_cast<ull>(expected.count), expected.why.c_str(),
+                             static_cast<ull>(expected.count), count_words(field, rig).c_str(),
                              shape_text(planned.header).c_str()));
   // Before anything is allocated for it: a few bytes must not claim millions of values.
   if (Error e = zfp::check_stream_size(planned.header, planned.size); failed(e))
@@ -281,10 +296,10 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
 
 Error plan_rig(const RawRig& raw, const RawSegment& seg_raw, const DecodeOptions& options,
                Segment& seg, std::unordered_set<std::string_view>& ids, Plan& plan) {
-  const std::string path = rig_path(plan.json_index);
-  if (!raw.has_id) return make_error(ErrorCode::missing_key, path + ".id", "is required");
+  const DocPath path{plan.json_index};
+  if (!raw.has_id) return make_error(ErrorCode::missing_key, path.at("id").text(), "is required");
   if (!ids.insert(raw.id).second)
-    return make_error(ErrorCode::bad_value, path + ".id",
+    return make_error(ErrorCode::bad_value, path.at("id").text(),
                       "\"" + std::string(raw.id) + "\" is already the id of an earlier rig");
   Rig rig;
 #define RIGSTREAM_X_STRING(index, name, upper) rig.name.assign(raw.name);
