@@ -270,10 +270,10 @@ struct SimdIsa {
     const v128_t b = wasm_i16x8_splat(static_cast<int16_t>(bits));
     const v128_t select = wasm_u16x8_make(kPlaneSelect[0], kPlaneSelect[1], kPlaneSelect[2], kPlaneSelect[3],
                                           kPlaneSelect[4], kPlaneSelect[5], kPlaneSelect[6], kPlaneSelect[7]);
-    // 1 where the lane's bit is set: the minimum with 1 of the selected bit. Written as
-    // 2 * lane - (mask), clang turned the compare into a not-equal and the doubling into a
-    // masked byte shift, which V8 lowers to 12 instructions; these are 4. A 16-bit shift of
-    // the lanes is exact: before the eighth push a lane holds 7 planes, so its top bit is 0.
+    // 1 where the lane's bit is set, ORed into the lanes shifted up. The shift is a 16-bit one
+    // (a byte shift does not exist in WASM SIMD: V8 emulates it with a shift and a mask), exact
+    // because before the eighth push a lane holds 7 planes, so its top bit is 0. V8 emits 10
+    // x86 instructions for this push, 17 for the byte-shuffle one it replaced.
     const v128_t bit = wasm_u8x16_min(wasm_v128_and(b, select), wasm_u8x16_splat(1));
     return Planes{wasm_v128_or(wasm_i16x8_shl(p.v, 1), bit)};
   }
