@@ -82,21 +82,28 @@ RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bit
   }
 }
 
-// One bit plane of a block of up to 16 coefficients from a single window of the stream (see
-// decode_ints): the n known coefficients' bits verbatim, then the group tests and runs. A plane
-// takes at most n + 2 (Size - n) + 1 <= 2 Size + 1 = 33 bits, so the window always holds it and
-// the loop needs no refill. Returns the plane as a mask; `n` and `bits` are updated. Without a
-// `Budget` (maxbits no block can reach) the budget is never the limit and is not tracked.
-// `Inside`: the caller made sure the whole block lies inside the input (BitReader::has_room).
-template <uint32_t Size, bool Budget, bool Inside>
-RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
+// How a block of up to 16 coefficients reads its bit planes:
+//   checked     a window per plane, bounds-tested (BitReader::peek)
+//   inside      a window per plane without the test: the caller made sure the block's most bits
+//               lie inside the input (BitReader::has_room)
+//   one_window  one window for the whole block: its budget (maxbits) fits one, as in fixed-rate
+//               1D streams of up to 16 bits a value (4 x 16 - 9 header bits = 55 <= 57)
+enum class PlaneReads { checked, inside, one_window };
+
+// One bit plane of a block of up to 16 coefficients from the window `w` (the next bit in bit 0):
+// the n known coefficients' bits verbatim, then the group tests and runs. A plane takes at most
+// n + 2 (Size - n) + 1 <= 2 Size + 1 = 33 bits, so one window always holds it and the loop needs
+// no refill. Returns the plane as a mask; `w` is shifted past the plane, `used` counts its bits,
+// `n` and `bits` are updated. Without a `Budget` (maxbits no block can reach) the budget is
+// never the limit and is not tracked here.
+template <uint32_t Size, bool Budget>
+RIGSTREAM_INLINE uint64_t plane_from_window(uint64_t& w, uint32_t& used, uint32_t& n, uint32_t& bits) {
   static_assert(2 * Size + 1 <= BitReader::kWindowBits, "a plane must fit one window");
-  uint64_t w = Inside ? in.peek_inside() : in.peek();
   const uint32_t m = !Budget || n < bits ? n : bits;
   if (Budget) bits -= m;
   uint64_t x = w & ((uint64_t{1} << m) - 1);  // m <= Size < 64
   w >>= m;
-  uint32_t used = m;
+  used += m;
   while (n < Size && (!Budget || bits)) {
     if (Budget) --bits;
     const bool significant = w & 1;
@@ -114,8 +121,17 @@ RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_
     x |= uint64_t{1} << n;
     ++n;
   }
+  return x;
+}
+
+// One bit plane of a block of up to 16 coefficients from a window of its own (`bits` is only
+// read and updated with a `Budget`).
+template <uint32_t Size, bool Budget, PlaneReads Reads>
+RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
+  uint64_t w = Reads == PlaneReads::inside ? in.peek_inside() : in.peek();
+  uint32_t used = 0;
+  const uint64_t x = plane_from_window<Size, Budget>(w, used, n, bits);
   in.advance(used);
-  if (!Budget) bits -= used;
   return x;
 }
 
@@ -184,14 +200,18 @@ struct CoefficientSink<Isa, uint32_t, Size> {
 // Blocks of up to 64 coefficients collect each plane as a mask and push it into byte lanes
 // (Isa::Planes, 16 coefficients each); every eighth plane the lanes are widened, shifted to their
 // plane and added to the coefficients, instead of adding every set bit to its coefficient.
-template <class Isa, class UInt, uint32_t Size, bool Budget, bool Inside = false>
-uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
+template <class Isa, class UInt, uint32_t Size, bool Budget, PlaneReads Reads = PlaneReads::checked>
+RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
   constexpr uint32_t kChunks = (Size + 15) / 16;
   // A local copy keeps the reader in registers: stores through `data` could otherwise alias it.
   BitReader in = stream;
+  const uint64_t start = in.position();
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
+  // Without a budget small blocks cannot run out of bits (decode_coefficients), so the loop
+  // keeps one counter less and the bits used are the distance moved.
+  constexpr bool kCountsBits = Budget || Size > 16;
   uint32_t bits = maxbits;
   CoefficientSink<Isa, UInt, Size> sink;
   typename Isa::Planes lanes[kChunks];
@@ -199,11 +219,16 @@ uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt
   uint32_t pending = 0;  // planes collected in `lanes`
   uint32_t n = 0;
   uint32_t k = intprec;
-  while (bits && k > kmin) {
+  static_assert(Reads != PlaneReads::one_window || (Budget && Size <= 16), "one window needs a budget");
+  uint64_t window = Reads == PlaneReads::one_window ? in.peek() : 0;
+  uint32_t window_used = 0;
+  while ((!kCountsBits || bits) && k > kmin) {
     --k;
     uint64_t x;
-    if constexpr (Size <= 16) {
-      x = decode_small_plane<Size, Budget, Inside>(in, n, bits);
+    if constexpr (Reads == PlaneReads::one_window) {
+      x = plane_from_window<Size, Budget>(window, window_used, n, bits);
+    } else if constexpr (Size <= 16) {
+      x = decode_small_plane<Size, Budget, Reads>(in, n, bits);
     } else {
       x = decode_large_plane<Size>(in, n, bits);
     }
@@ -216,8 +241,9 @@ uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt
   }
   if (pending) sink.add(lanes, k);
   sink.store(data);
+  if (Reads == PlaneReads::one_window) in.advance(window_used);
   stream = in;
-  return maxbits - bits;
+  return kCountsBits ? maxbits - bits : static_cast<uint32_t>(in.position() - start);
 }
 
 // The same for 4D blocks (256 coefficients), depositing each bit as it is read.
@@ -260,11 +286,14 @@ uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, 
     // A block that cannot reach the end of the input reads its planes without bounds tests
     // (all but the last few blocks of a stream).
     constexpr uint32_t most_bits = 8 * sizeof(UInt) * (2 * Size + 1);
+    constexpr PlaneReads inside = PlaneReads::inside;
     if (maxbits >= most_bits) {
-      if (in.has_room(most_bits)) return decode_ints<Isa, UInt, Size, false, true>(in, maxbits, maxprec, data);
+      if (in.has_room(most_bits)) return decode_ints<Isa, UInt, Size, false, inside>(in, maxbits, maxprec, data);
       return decode_ints<Isa, UInt, Size, false>(in, maxbits, maxprec, data);
     }
-    if (in.has_room(maxbits)) return decode_ints<Isa, UInt, Size, true, true>(in, maxbits, maxprec, data);
+    if (maxbits <= BitReader::kWindowBits)
+      return decode_ints<Isa, UInt, Size, true, PlaneReads::one_window>(in, maxbits, maxprec, data);
+    if (in.has_room(maxbits)) return decode_ints<Isa, UInt, Size, true, inside>(in, maxbits, maxprec, data);
     return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
   } else if constexpr (Size <= 64) {
     return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
