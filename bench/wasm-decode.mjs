@@ -5,6 +5,10 @@
 //
 // Usage: node bench/wasm-decode.mjs [--cli build/rigstream] [--quick]
 // Every cell is the best of ROUNDS rounds; within a row the rounds of all columns alternate.
+// Native and WASM rounds each run in a process of their own (the WASM one warms up first): on
+// this VM the same build's speed moves by up to 1.5x from one process to the next, so a single
+// long-lived WASM process against the best of several native ones was a draw of luck against
+// WASM. (Internally: `--round simd|scalar FILE SECONDS` is one WASM round, printing decodes/s.)
 // Segments: realistic motion (smooth root paths, normalised joint quaternions from slowly varying
 // angles) of 22 humanoids + a ball, encoded by the native encoder (libzfp) in several settings.
 import { execFileSync } from 'node:child_process';
@@ -18,6 +22,18 @@ import { createDecoder } from 'rigstream';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
+
+if (args[0] === '--round') {  // one WASM round in this process: warm up, then decodes/s
+  const [, variant, file, seconds] = args;
+  const decoder = await createDecoder({ simd: variant === 'simd' });
+  const bytes = new Uint8Array(readFileSync(file));
+  const decode = () => decoder.decode(bytes).free();
+  const warmUp = performance.now();
+  while (performance.now() - warmUp < 500) decode();  // Liftoff -> TurboFan tier-up
+  console.log(String(jsRound(decode, Number(seconds))));
+  process.exit(0);
+}
+
 const cli = resolve(args.includes('--cli') ? args[args.indexOf('--cli') + 1] : join(root, 'build/rigstream'));
 const quick = args.includes('--quick');
 const ROUND_SECONDS = quick ? 0.15 : 0.3;
@@ -49,13 +65,13 @@ function rawMatch(frames) {
   return { version: '0.3.0', startFrame: 0, endFrame: frames - 1, fps: 30, rigs };
 }
 
-// A round of `fn`: calls per second over about ROUND_SECONDS (calibrated on its first use).
-function jsRound(fn) {
+// A round of `fn`: calls per second over about `seconds` (calibrated on its first use).
+function jsRound(fn, seconds = ROUND_SECONDS) {
   if (!fn.perRound) {
     const start = performance.now();
     let calibration = 0;
     while (performance.now() - start < 50) { fn(); calibration++; }
-    fn.perRound = Math.max(1, Math.round((calibration / 0.05) * ROUND_SECONDS));
+    fn.perRound = Math.max(1, Math.round((calibration / 0.05) * seconds));
   }
   const t0 = performance.now();
   for (let i = 0; i < fn.perRound; i++) fn();
@@ -64,12 +80,27 @@ function jsRound(fn) {
 
 // A round of the native CLI, in segments/s: one SegmentDecoder for all decodes (as an rs_decoder,
 // and so the WASM decoder, works), or with `extra` = ['--no-reuse'] a new JSON parser per decode.
+// Rounds last about ROUND_SECONDS, as the WASM ones: the repeat count comes from the rate of the
+// previous round of the same kind (the first one guesses 300 MB/s).
+const nativeRates = new Map();
 function nativeRound(file, bytes, extra = []) {
-  const repeat = Math.max(10, Math.round((ROUND_SECONDS * 40e6) / bytes));
+  const key = [file, ...extra].join(' ');
+  const rate = nativeRates.get(key) ?? 300e6 / bytes;
+  const repeat = Math.max(10, Math.round(ROUND_SECONDS * rate));
   const out = execFileSync(cli, ['decode', file, '--repeat', String(repeat), ...extra], { encoding: 'utf8' });
   const match = out.match(/([\d.e+]+) segments\/s/);
   if (!match) throw new Error(`unexpected output of rigstream decode: ${out}`);
+  nativeRates.set(key, Number(match[1]));
   return Number(match[1]);
+}
+
+// A WASM round in a fresh process (see the top of this file), in segments/s.
+function wasmRound(variant, file) {
+  const out = execFileSync(process.execPath, [fileURLToPath(import.meta.url), '--round', variant, file, String(ROUND_SECONDS)],
+    { encoding: 'utf8' });
+  const rate = Number(out.trim());
+  if (!(rate > 0)) throw new Error(`unexpected output of a WASM round: ${out}`);
+  return rate;
 }
 
 // Best rate of each of the given rounds over ROUNDS; the rounds of all of them alternate, so a
@@ -125,15 +156,13 @@ try {
       const check = decoders.simd.decode(bytes);
       const values = check.rigs.reduce((sum, rig) => sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
       check.free();
-      const simdDecode = () => decoders.simd.decode(bytes).free();
-      const scalarDecode = () => decoders.scalar.decode(bytes).free();
       const jsBuffer = () => jsBaseline(text, (s) => Buffer.from(s, 'base64'));
       const jsTable = () => jsBaseline(text, base64Js);
       const [native, nativeFresh, simd, scalar, jsNative64, jsPure] = bestRates([
         () => nativeRound(file, bytes.length),
         () => nativeRound(file, bytes.length, ['--no-reuse']),
-        () => jsRound(simdDecode),
-        () => jsRound(scalarDecode),
+        () => wasmRound('simd', file),
+        () => wasmRound('scalar', file),
         () => jsRound(jsBuffer),
         () => jsRound(jsTable),
       ]);
