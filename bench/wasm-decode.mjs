@@ -31,7 +31,7 @@ if (args[0] === '--round') {  // one WASM round in this process: warm up, then d
   const warmUp = performance.now();
   while (performance.now() - warmUp < 500) decode();  // Liftoff -> TurboFan tier-up
   console.log(String(jsRound(decode, Number(seconds))));
-  process.exit(0);
+  process.exit(0);  // (stdout to a pipe is synchronous on Linux: the line is out)
 }
 
 const cli = resolve(args.includes('--cli') ? args[args.indexOf('--cli') + 1] : join(root, 'build/rigstream'));
@@ -143,7 +143,7 @@ try {
     ['accuracy 1e-4', []], ['accuracy 1e-3', ['--tolerance', '1e-3']], ['rate 16', ['--mode', 'rate', '--rate', '16']],
   ];
   const sizes = quick ? [30] : [30, 300];
-  const decoders = { simd: await createDecoder({ simd: true }), scalar: await createDecoder({ simd: false }) };
+  const decoders = { simd: await createDecoder({ simd: true }) };  // the rounds run in processes of their own
   const rows = [];
   for (const frames of sizes) {
     const rawPath = join(dir, `raw-${frames}.json`);

@@ -86,7 +86,6 @@ Error check_header(const RawSegment& raw, const Limits& limits, uint64_t& frames
 // The most floats an arena may hold so that its size in bytes fits size_t with room to spare.
 constexpr uint64_t kMaxArenaValues = static_cast<uint64_t>(SIZE_MAX / sizeof(float) / 2);
 
-// One field of one rig after its zfp header has been read and matched, ready to decode.
 // Where a rig or one of its members is in the document ("rigs[3]", "rigs[3].boneRot"), made
 // into text only when an error names it: formatting it for every rig and field, for text no
 // successful decode shows, was a few per cent of a WebAssembly decode (vsnprintf, string growth).
@@ -102,6 +101,7 @@ struct DocPath {
   }
 };
 
+// One field of one rig after its zfp header has been read and matched, ready to decode.
 struct PlannedField {
   const uint8_t* bytes = nullptr;  // the decoded payload, in Plan::payload
   size_t size = 0;

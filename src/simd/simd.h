@@ -270,10 +270,10 @@ struct SimdIsa {
     const v128_t b = wasm_i16x8_splat(static_cast<int16_t>(bits));
     const v128_t select = wasm_u16x8_make(kPlaneSelect[0], kPlaneSelect[1], kPlaneSelect[2], kPlaneSelect[3],
                                           kPlaneSelect[4], kPlaneSelect[5], kPlaneSelect[6], kPlaneSelect[7]);
-    // 1 where the lane's bit is set, ORed into the lanes shifted up. The shift is a 16-bit one
-    // (a byte shift does not exist in WASM SIMD: V8 emulates it with a shift and a mask), exact
-    // because before the eighth push a lane holds 7 planes, so its top bit is 0. V8 emits 10
-    // x86 instructions for this push, 17 for the byte-shuffle one it replaced.
+    // 1 where the lane's bit is set, ORed into the lanes shifted up by one. The shift is a
+    // 16-bit one, which x86 has (V8 emulates WASM byte shifts with a shift and a mask; clang had
+    // turned the doubling of 2 * lane - mask into such a byte shift); it is exact because before
+    // the eighth push a lane holds at most 7 planes, so its top bit is 0.
     const v128_t bit = wasm_u8x16_min(wasm_v128_and(b, select), wasm_u8x16_splat(1));
     return Planes{wasm_v128_or(wasm_i16x8_shl(p.v, 1), bit)};
   }

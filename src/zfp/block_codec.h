@@ -86,8 +86,9 @@ RIGSTREAM_INLINE uint32_t skip_zero_run(BitReader& in, uint32_t n, uint32_t& bit
 //   checked     a window per plane, bounds-tested (BitReader::peek)
 //   inside      a window per plane without the test: the caller made sure the block's most bits
 //               lie inside the input (BitReader::has_room)
-//   one_window  one window for the whole block: its budget (maxbits) fits one, as in fixed-rate
-//               1D streams of up to 16 bits a value (4 x 16 - 9 header bits = 55 <= 57)
+//   one_window  one bounds-tested window for the whole block: its budget (maxbits) fits one,
+//               as in fixed-rate float streams of up to 16 bits a value in 1D (4 x 16 - 9 header
+//               bits = 55 <= 57) or 4 in 2D
 enum class PlaneReads { checked, inside, one_window };
 
 // One bit plane of a block of up to 16 coefficients from the window `w` (the next bit in bit 0):
@@ -211,12 +212,11 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
   // Without a budget small blocks cannot run out of bits (decode_coefficients), so the loop
   // keeps one counter less and the bits used are the distance moved.
-  constexpr bool kCountsBits = Budget || Size > 16;
+  constexpr bool kCountsBits = Budget;  // (decode_coefficients gives larger blocks a budget)
   uint32_t bits = maxbits;
   CoefficientSink<Isa, UInt, Size> sink;
   typename Isa::Planes lanes[kChunks];
   for (auto& l : lanes) l = Isa::no_planes();
-  uint32_t pending = 0;  // planes collected in `lanes`
   uint32_t n = 0;
   uint32_t k = intprec;
   static_assert(Reads != PlaneReads::one_window || (Budget && Size <= 16), "one window needs a budget");
@@ -233,13 +233,14 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
       x = decode_large_plane<Size>(in, n, bits);
     }
     for (uint32_t j = 0; j < kChunks; ++j) lanes[j] = Isa::push_plane(lanes[j], static_cast<uint32_t>(x >> (16 * j)) & 0xffff);
-    if (++pending == 8) {
+    // k starts at a multiple of 8 and drops by one a plane, so every eighth plane it is one
+    // again: no counter of its own (in WASM every live counter of this loop was a stack slot).
+    if (k % 8 == 0) {
       sink.add(lanes, k);
       for (auto& l : lanes) l = Isa::no_planes();
-      pending = 0;
     }
   }
-  if (pending) sink.add(lanes, k);
+  if (k % 8 != 0) sink.add(lanes, k);  // the planes since the last add
   sink.store(data);
   if (Reads == PlaneReads::one_window) in.advance(window_used);
   stream = in;
