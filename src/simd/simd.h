@@ -60,6 +60,7 @@ constexpr ByteLaneTable kByteLanes{};
 
 struct ScalarIsa {
   static constexpr const char* name = "scalar";
+  static constexpr bool kReordersLanes = false;  // no reorder_lanes (see SimdIsa)
 
   struct Planes {
     uint64_t word[2];
@@ -161,6 +162,18 @@ struct SimdIsa {
   // (bit j in both bytes of lane j), instead of a byte shuffle per plane; store_lanes and
   // widen_lanes undo the interleave once per 8 planes.
   static constexpr uint16_t kPlaneSelect[8] = {0x0101, 0x0202, 0x0404, 0x0808, 0x1010, 0x2020, 0x4040, 0x8080};
+  // The byte lane of coefficient i in that layout.
+  static constexpr uint32_t lane_of(uint32_t i) { return i < 8 ? 2 * i : 2 * (i - 8) + 1; }
+  // reorder_lanes(p, index): lane i of the result is lane index[i] of p (a byte shuffle), where
+  // RIGSTREAM_SIMD_BYTE_LOOKUP has one; kReordersLanes says whether it exists.
+#if defined(RIGSTREAM_SIMD_BYTE_LOOKUP)
+  static constexpr bool kReordersLanes = true;
+  static RIGSTREAM_INLINE Planes reorder_lanes(Planes p, Bytes index) {
+    return Planes{lookup16(Bytes{p.v}, index).v};
+  }
+#else
+  static constexpr bool kReordersLanes = false;
+#endif
 
   // Bytes operations (same contract for every instruction set):
   //   load_bytes, splat_bytes; equal, greater, less (signed bytes) give masks; bit_and, bit_or,

@@ -154,8 +154,9 @@ RIGSTREAM_INLINE uint64_t decode_large_plane(BitReader& in, uint32_t& n, uint32_
 
 // Where decode_ints adds the planes collected in byte lanes (the lowest of them is plane k):
 // 32-bit coefficients stay in vector registers, 64-bit ones (float64 fields) are added lane by lane.
-template <class Isa, class UInt, uint32_t Size>
+template <class Isa, class UInt, uint32_t Size, bool InBlockOrder = false>
 struct CoefficientSink {
+  static_assert(!InBlockOrder, "64-bit coefficients are stored in coding order");
   static constexpr uint32_t kChunks = (Size + 15) / 16;
   UInt value[kChunks * 16] = {};
   RIGSTREAM_INLINE void add(const typename Isa::Planes* lanes, uint32_t k) {
@@ -168,9 +169,24 @@ struct CoefficientSink {
   RIGSTREAM_INLINE void store(UInt* data) const { std::memcpy(data, value, Size * sizeof(UInt)); }
 };
 
-template <class Isa, uint32_t Size>
-struct CoefficientSink<Isa, uint32_t, Size> {
+// The byte shuffle (Isa::reorder_lanes) that moves the 16 coefficients of a 2D block from their
+// coding order to their block positions (permutations.h), in the Isa's lane layout.
+template <class Isa>
+struct BlockOrderLanes {
+  uint8_t index[16];
+  constexpr BlockOrderLanes() : index() {
+    for (uint32_t c = 0; c < 16; ++c)
+      index[Isa::lane_of(Order<2>::value[c])] = static_cast<uint8_t>(Isa::lane_of(c));
+  }
+};
+
+// `InBlockOrder` (2D blocks, where Isa::kReordersLanes): the lanes are reordered before they are
+// widened, so store() writes the coefficients at their block positions: one shuffle per eight
+// planes instead of a scattered store per coefficient and block.
+template <class Isa, uint32_t Size, bool InBlockOrder>
+struct CoefficientSink<Isa, uint32_t, Size, InBlockOrder> {
   static constexpr uint32_t kChunks = (Size + 15) / 16;
+  static_assert(!InBlockOrder || Size == 16, "block order is for 2D blocks");
   typename Isa::I32x4 value[4 * kChunks];
   CoefficientSink() {
     for (auto& v : value) v = Isa::splat(0);
@@ -178,7 +194,12 @@ struct CoefficientSink<Isa, uint32_t, Size> {
   RIGSTREAM_INLINE void add(const typename Isa::Planes* lanes, uint32_t k) {
     for (uint32_t j = 0; j < kChunks; ++j) {
       typename Isa::I32x4 wide[4];
-      Isa::widen_lanes(lanes[j], k, wide);
+      if constexpr (InBlockOrder) {
+        static constexpr BlockOrderLanes<Isa> order{};
+        Isa::widen_lanes(Isa::reorder_lanes(lanes[j], Isa::load_bytes(order.index)), k, wide);
+      } else {
+        Isa::widen_lanes(lanes[j], k, wide);
+      }
       for (uint32_t v = 0; v < 4; ++v) value[4 * j + v] = Isa::bit_or(value[4 * j + v], wide[v]);
     }
   }
@@ -201,7 +222,8 @@ struct CoefficientSink<Isa, uint32_t, Size> {
 // Blocks of up to 64 coefficients collect each plane as a mask and push it into byte lanes
 // (Isa::Planes, 16 coefficients each); every eighth plane the lanes are widened, shifted to their
 // plane and added to the coefficients, instead of adding every set bit to its coefficient.
-template <class Isa, class UInt, uint32_t Size, bool Budget, PlaneReads Reads = PlaneReads::checked>
+template <class Isa, class UInt, uint32_t Size, bool Budget, PlaneReads Reads = PlaneReads::checked,
+          bool InBlockOrder = false>
 RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
@@ -214,7 +236,7 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   // keeps one counter less and the bits used are the distance moved.
   constexpr bool kCountsBits = Budget;  // (decode_coefficients gives larger blocks a budget)
   uint32_t bits = maxbits;
-  CoefficientSink<Isa, UInt, Size> sink;
+  CoefficientSink<Isa, UInt, Size, InBlockOrder> sink;
   typename Isa::Planes lanes[kChunks];
   for (auto& l : lanes) l = Isa::no_planes();
   uint32_t n = 0;
@@ -279,7 +301,9 @@ uint32_t decode_many_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec,
   return maxbits - bits;
 }
 
-template <class Isa, class UInt, uint32_t Size>
+// `InBlockOrder`: see CoefficientSink (2D float blocks, where Isa::kReordersLanes); `data` is
+// then in block order, else in coding order.
+template <class Isa, class UInt, uint32_t Size, bool InBlockOrder = false>
 uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   if constexpr (Size <= 16) {
     // Fixed-accuracy and fixed-precision streams have a budget no block can use up: every plane
@@ -287,16 +311,19 @@ uint32_t decode_coefficients(BitReader& in, uint32_t maxbits, uint32_t maxprec, 
     // A block that cannot reach the end of the input reads its planes without bounds tests
     // (all but the last few blocks of a stream).
     constexpr uint32_t most_bits = 8 * sizeof(UInt) * (2 * Size + 1);
-    constexpr PlaneReads inside = PlaneReads::inside;
+    constexpr PlaneReads inside = PlaneReads::inside, checked = PlaneReads::checked;
     if (maxbits >= most_bits) {
-      if (in.has_room(most_bits)) return decode_ints<Isa, UInt, Size, false, inside>(in, maxbits, maxprec, data);
-      return decode_ints<Isa, UInt, Size, false>(in, maxbits, maxprec, data);
+      if (in.has_room(most_bits))
+        return decode_ints<Isa, UInt, Size, false, inside, InBlockOrder>(in, maxbits, maxprec, data);
+      return decode_ints<Isa, UInt, Size, false, checked, InBlockOrder>(in, maxbits, maxprec, data);
     }
     if (maxbits <= BitReader::kWindowBits)
-      return decode_ints<Isa, UInt, Size, true, PlaneReads::one_window>(in, maxbits, maxprec, data);
-    if (in.has_room(maxbits)) return decode_ints<Isa, UInt, Size, true, inside>(in, maxbits, maxprec, data);
-    return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
+      return decode_ints<Isa, UInt, Size, true, PlaneReads::one_window, InBlockOrder>(in, maxbits, maxprec, data);
+    if (in.has_room(maxbits))
+      return decode_ints<Isa, UInt, Size, true, inside, InBlockOrder>(in, maxbits, maxprec, data);
+    return decode_ints<Isa, UInt, Size, true, checked, InBlockOrder>(in, maxbits, maxprec, data);
   } else if constexpr (Size <= 64) {
+    static_assert(!InBlockOrder, "block order is for 2D blocks");
     return decode_ints<Isa, UInt, Size, true>(in, maxbits, maxprec, data);
   } else {
     return decode_many_ints<UInt, Size>(in, maxbits, maxprec, data);

@@ -132,13 +132,22 @@ class BlockDecoder {
     return planes < p_.maxprec ? static_cast<uint32_t>(planes) : p_.maxprec;
   }
 
+  // Where the kernel can shuffle bytes (WASM SIMD, NEON), a 2D float block's coefficients come
+  // out of the bit planes in block order (CoefficientSink); elsewhere they are put in place here.
+  static constexpr bool kLanesInBlockOrder = kVectorBlock<Scalar, Dims> && Dims == 2 && Isa::kReordersLanes;
+
   void decode_int_block(BitReader& in, int32_t minbits, uint32_t maxbits, uint32_t maxprec,
                         Int* iblock, bool reversible) {
     UInt ublock[kSize];
-    const int32_t bits = static_cast<int32_t>(decode_coefficients<Isa, UInt, kSize>(in, maxbits, maxprec, ublock));
+    const int32_t bits = static_cast<int32_t>(
+        decode_coefficients<Isa, UInt, kSize, kLanesInBlockOrder>(in, maxbits, maxprec, ublock));
     if (bits < minbits) in.skip(static_cast<uint64_t>(minbits - bits));
-    const auto& order = Order<Dims>::value;
-    for (uint32_t i = 0; i < kSize; ++i) iblock[order[i]] = from_negabinary<Scalar>(ublock[i]);
+    if constexpr (kLanesInBlockOrder) {
+      for (uint32_t i = 0; i < kSize; ++i) iblock[i] = from_negabinary<Scalar>(ublock[i]);
+    } else {
+      const auto& order = Order<Dims>::value;
+      for (uint32_t i = 0; i < kSize; ++i) iblock[order[i]] = from_negabinary<Scalar>(ublock[i]);
+    }
     if constexpr (kVectorBlock<Scalar, Dims>) {
       if (reversible) {
         inverse_transform_rows<Isa, Dims, ReversibleInverseLift>(iblock);
