@@ -94,30 +94,30 @@ enum class PlaneReads { checked, inside, one_window };
 // One bit plane of a block of up to 16 coefficients from the window `w` (the next bit in bit 0):
 // the n known coefficients' bits verbatim, then the group tests and runs. A plane takes at most
 // n + 2 (Size - n) + 1 <= 2 Size + 1 = 33 bits, so one window always holds it and the loop needs
-// no refill. Returns the plane as a mask; `w` is shifted past the plane, `used` counts its bits,
-// `n` and `bits` are updated. Without a `Budget` (maxbits no block can reach) the budget is
-// never the limit and is not tracked here.
+// no refill. Returns the plane as a mask; `w` is shifted past the plane and `n` updated. With a
+// `Budget` the plane's bits are taken from `bits` (the bits left); without one (maxbits no block
+// can reach) they are added to `used` instead: one counter, whichever the caller needs.
 template <uint32_t Size, bool Budget>
 RIGSTREAM_INLINE uint64_t plane_from_window(uint64_t& w, uint32_t& used, uint32_t& n, uint32_t& bits) {
   static_assert(2 * Size + 1 <= BitReader::kWindowBits, "a plane must fit one window");
   const uint32_t m = !Budget || n < bits ? n : bits;
   if (Budget) bits -= m;
+  if (!Budget) used += m;
   uint64_t x = w & ((uint64_t{1} << m) - 1);  // m <= Size < 64
   w >>= m;
-  used += m;
   while (n < Size && (!Budget || bits)) {
     if (Budget) --bits;
+    if (!Budget) ++used;
     const bool significant = w & 1;
     w >>= 1;
-    ++used;
     if (!significant) break;
     const uint32_t limit = !Budget || (Size - 1 - n) < bits ? (Size - 1 - n) : bits;
     const uint32_t zeros = zeros_before_one(w);
     const uint32_t run = zeros < limit ? zeros : limit;  // zeros before the next significant one
     const uint32_t consumed = zeros < limit ? zeros + 1 : limit;  // its one, unless implied
     w >>= consumed;
-    used += consumed;
     if (Budget) bits -= consumed;
+    if (!Budget) used += consumed;
     n += run;
     x |= uint64_t{1} << n;
     ++n;
@@ -130,9 +130,10 @@ RIGSTREAM_INLINE uint64_t plane_from_window(uint64_t& w, uint32_t& used, uint32_
 template <uint32_t Size, bool Budget, PlaneReads Reads>
 RIGSTREAM_INLINE uint64_t decode_small_plane(BitReader& in, uint32_t& n, uint32_t& bits) {
   uint64_t w = Reads == PlaneReads::inside ? in.peek_inside() : in.peek();
+  const uint32_t before = bits;
   uint32_t used = 0;
   const uint64_t x = plane_from_window<Size, Budget>(w, used, n, bits);
-  in.advance(used);
+  in.advance(Budget ? before - bits : used);
   return x;
 }
 
@@ -243,12 +244,12 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   uint32_t k = intprec;
   static_assert(Reads != PlaneReads::one_window || (Budget && Size <= 16), "one window needs a budget");
   uint64_t window = Reads == PlaneReads::one_window ? in.peek() : 0;
-  uint32_t window_used = 0;
+  uint32_t unused = 0;  // one_window has a budget: plane_from_window counts in `bits`
   while ((!kCountsBits || bits) && k > kmin) {
     --k;
     uint64_t x;
     if constexpr (Reads == PlaneReads::one_window) {
-      x = plane_from_window<Size, Budget>(window, window_used, n, bits);
+      x = plane_from_window<Size, Budget>(window, unused, n, bits);
     } else if constexpr (Size <= 16) {
       x = decode_small_plane<Size, Budget, Reads>(in, n, bits);
     } else {
@@ -264,7 +265,7 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   }
   if (k % 8 != 0) sink.add(lanes, k);  // the planes since the last add
   sink.store(data);
-  if (Reads == PlaneReads::one_window) in.advance(window_used);
+  if (Reads == PlaneReads::one_window) in.advance(maxbits - bits);
   stream = in;
   return kCountsBits ? maxbits - bits : static_cast<uint32_t>(in.position() - start);
 }
