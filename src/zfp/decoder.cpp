@@ -75,13 +75,17 @@ class BlockDecoder {
  private:
   void decode_lossy(BitReader& in, Scalar* out) {
     uint32_t bits = 1;
-    if (!in.read_bit()) {
+    // The flag bit and the exponent from one window (1 + ebits <= 12 bits).
+    const uint64_t head = in.peek();
+    if (!(head & 1)) {
+      in.advance(1);
       for (uint32_t i = 0; i < kSize; ++i) out[i] = 0;
       if (p_.minbits > bits) in.skip(p_.minbits - bits);
       return;
     }
     bits += T::ebits;
-    const int emax = static_cast<int>(in.read_bits(T::ebits)) - T::ebias;
+    in.advance(1 + T::ebits);
+    const int emax = static_cast<int>((head >> 1) & BitReader::low_mask(T::ebits)) - T::ebias;
     const uint32_t maxprec = precision(emax);
     Int iblock[kSize];
     decode_int_block(in, static_cast<int32_t>(remaining(p_.minbits, bits)),
