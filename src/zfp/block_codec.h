@@ -231,7 +231,6 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   constexpr uint32_t kChunks = (Size + 15) / 16;
   // A local copy keeps the reader in registers: stores through `data` could otherwise alias it.
   BitReader in = stream;
-  const uint64_t start = in.position();
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
   // Without a budget small blocks cannot run out of bits (decode_coefficients), so the loop
   // keeps one counter less and the bits used are the distance moved.
@@ -266,8 +265,12 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   if (k % 8 != 0) sink.add(lanes, k);  // the planes since the last add
   sink.store(data);
   if (Reads == PlaneReads::one_window) in.advance(maxbits - bits);
-  stream = in;
-  return kCountsBits ? maxbits - bits : static_cast<uint32_t>(in.position() - start);
+  // Only the position goes back (the caller's reader still holds where the block began): what
+  // stays live through the loop is what it uses, one register each (in WASM a spilled one costs
+  // a store and a reload per plane).
+  const uint32_t used = kCountsBits ? maxbits - bits : static_cast<uint32_t>(in.position() - stream.position());
+  stream.seek(in.position());
+  return used;
 }
 
 // The same for 4D blocks (256 coefficients), depositing each bit as it is read.
