@@ -4,8 +4,8 @@
 // every .wasm and .js file in dist/.
 //
 // Usage: node bench/wasm-decode.mjs [--cli build/rigstream] [--quick]
-// Every cell is the best of ROUNDS rounds; within a row the rounds of all columns alternate.
-// Native and WASM rounds each run in a process of their own (the WASM one warms up first): on
+// Every cell is the best of ROUNDS (11) rounds; within a row the rounds of all columns alternate.
+// Native and WASM rounds each run in a process of their own (the WASM one warms up for 1.5 s): on
 // this VM the same build's speed moves by up to 1.5x from one process to the next, so a single
 // long-lived WASM process against the best of several native ones was a draw of luck against
 // WASM. (Internally: `--round simd|scalar FILE SECONDS` is one WASM round, printing decodes/s.)
@@ -29,7 +29,12 @@ if (args[0] === '--round') {  // one WASM round in this process: warm up, then d
   const bytes = new Uint8Array(readFileSync(file));
   const decode = () => decoder.decode(bytes).free();
   const warmUp = performance.now();
-  while (performance.now() - warmUp < 500) decode();  // Liftoff -> TurboFan tier-up
+  // Until V8 has tiered every hot function up from Liftoff to TurboFan, as in a long-running
+  // player: the segment walk, the largest function, is queued only once its tiering budget is
+  // spent and takes 0.2 s to compile here (--trace-wasm-compilation-times); after a 0.5 s
+  // warm-up some rounds of the 1 s rate-16 segment still ran its baseline code (1.5-1.6 ms
+  // against 1.0-1.3 ms per decode).
+  while (performance.now() - warmUp < 1500) decode();
   console.log(String(jsRound(decode, Number(seconds))));
   process.exit(0);  // (stdout to a pipe is synchronous on Linux: the line is out)
 }
@@ -37,7 +42,7 @@ if (args[0] === '--round') {  // one WASM round in this process: warm up, then d
 const cli = resolve(args.includes('--cli') ? args[args.indexOf('--cli') + 1] : join(root, 'build/rigstream'));
 const quick = args.includes('--quick');
 const ROUND_SECONDS = quick ? 0.15 : 0.3;
-const ROUNDS = quick ? 3 : 7;
+const ROUNDS = quick ? 3 : 11;
 
 function quaternion(ax, ay, az) {  // from XYZ angles: a smooth, normalised rotation
   const [cx, sx, cy, sy, cz, sz] = [Math.cos(ax / 2), Math.sin(ax / 2), Math.cos(ay / 2), Math.sin(ay / 2), Math.cos(az / 2), Math.sin(az / 2)];
