@@ -28,7 +28,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { CHROMIUM_ARGS, describeCheckout, startServerProcess } from '../tests/browser/support.mjs';  // the browser tests' flags (SwiftShader)
+import { CHROMIUM_ARGS, describeCheckout, startServerProcess, stopOnDeadlineOrSignal } from '../tests/browser/support.mjs';  // the browser tests' flags (SwiftShader)
 
 const here = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
@@ -72,12 +72,7 @@ async function stopAll() {
   for (const s of servers.splice(0)) await s.stop();
   fs.rmSync(data, { recursive: true, force: true });
 }
-const deadline = setTimeout(async () => {
-  process.stderr.write(`player-frame: not done after ${TOTAL_SECONDS} s, stopping\n`);
-  await stopAll();
-  process.exit(1);
-}, TOTAL_SECONDS * 1000);
-for (const signal of ['SIGINT', 'SIGTERM']) process.on(signal, async () => { await stopAll(); process.exit(130); });
+const deadline = stopOnDeadlineOrSignal('player-frame', TOTAL_SECONDS, stopAll);
 
 async function startServer(root) {
   const server = await startServerProcess(['--data', data], { checkout: root, cliPath: cli, timeoutMs: 20000 });

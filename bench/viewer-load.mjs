@@ -28,7 +28,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { gzipSync } from 'node:zlib';
-import { describeCheckout, startServerProcess } from '../tests/browser/support.mjs';
+import { describeCheckout, startServerProcess, stopOnDeadlineOrSignal } from '../tests/browser/support.mjs';
 
 const here = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
@@ -90,12 +90,7 @@ async function stopAll() {
   server = null;
   if (profile) { fs.rmSync(profile, { recursive: true, force: true }); profile = null; }
 }
-const deadline = setTimeout(async () => {
-  process.stderr.write(`viewer-load: not done after ${TOTAL_SECONDS} s, stopping\n`);
-  await stopAll();
-  process.exit(1);
-}, TOTAL_SECONDS * 1000);
-for (const signal of ['SIGINT', 'SIGTERM']) process.on(signal, async () => { await stopAll(); process.exit(130); });
+const deadline = stopOnDeadlineOrSignal('viewer-load', TOTAL_SECONDS, stopAll);
 
 async function startServer() {
   server = await startServerProcess([], { checkout: root, cliPath: cli, port, timeoutMs: 20000 });

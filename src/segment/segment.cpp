@@ -108,7 +108,6 @@ struct PlannedField {
   zfp::Header header;
   DocPath path;
   size_t rig = 0;         // its rig's index in Segment::rigs
-  size_t json_index = 0;  // its rig's index in the JSON "rigs" array
 };
 
 struct Plan {
@@ -266,7 +265,6 @@ Error plan_field(Field field, const RawRig& raw, const RawSegment& seg_raw, cons
   PlannedField planned;
   planned.path = path;
   planned.rig = plan.rig;
-  planned.json_index = plan.json_index;
   uint8_t* bytes = plan.payload->data() + plan.payload_used;
   if (Error e = base64::decode(text.text.data(), payload_size, bytes,
                                plan.payload->size() - plan.payload_used, planned.size);
@@ -372,7 +370,7 @@ Error decode_planned(const Plan& plan, const DecodeOptions& options, Segment& se
     e = with_path(e, field.path);
     if (!options.partial || !confined_to_rig(e)) return e;
     failed_rig[field.rig] = any_failed = true;
-    errors.push_back(RigError{field.json_index, std::move(e)});
+    errors.push_back(RigError{field.path.rig, std::move(e)});
   }
   if (any_failed) drop_rigs(failed_rig, seg);
   return {};

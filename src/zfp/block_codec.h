@@ -232,9 +232,8 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   // A local copy keeps the reader in registers: stores through `data` could otherwise alias it.
   BitReader in = stream;
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
-  // Without a budget small blocks cannot run out of bits (decode_coefficients), so the loop
-  // keeps one counter less and the bits used are the distance moved.
-  constexpr bool kCountsBits = Budget;  // (decode_coefficients gives larger blocks a budget)
+  // Without a budget (only small blocks: decode_coefficients) a block cannot run out of bits,
+  // so the loop keeps one counter less and the bits used are the distance moved.
   uint32_t bits = maxbits;
   CoefficientSink<Isa, UInt, Size, InBlockOrder> sink;
   typename Isa::Planes lanes[kChunks];
@@ -244,7 +243,7 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   static_assert(Reads != PlaneReads::one_window || (Budget && Size <= 16), "one window needs a budget");
   uint64_t window = Reads == PlaneReads::one_window ? in.peek() : 0;
   uint32_t unused = 0;  // one_window has a budget: plane_from_window counts in `bits`
-  while ((!kCountsBits || bits) && k > kmin) {
+  while ((!Budget || bits) && k > kmin) {
     --k;
     uint64_t x;
     if constexpr (Reads == PlaneReads::one_window) {
@@ -268,7 +267,7 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   // Only the position goes back (the caller's reader still holds where the block began): what
   // stays live through the loop is what it uses, one register each (in WASM a spilled one costs
   // a store and a reload per plane).
-  const uint32_t used = kCountsBits ? maxbits - bits : static_cast<uint32_t>(in.position() - stream.position());
+  const uint32_t used = Budget ? maxbits - bits : static_cast<uint32_t>(in.position() - stream.position());
   stream.seek(in.position());
   return used;
 }

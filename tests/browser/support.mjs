@@ -350,3 +350,15 @@ export function describeCheckout(dir) {
     return 'not a git checkout';
   }
 }
+
+// For a program that starts servers and browsers: `stopAll` runs and the process exits 1 when it
+// is still going after `seconds`, or 130 on SIGINT/SIGTERM. Returns the timer (clearTimeout it).
+export function stopOnDeadlineOrSignal(name, seconds, stopAll) {
+  const deadline = setTimeout(async () => {
+    process.stderr.write(`${name}: not done after ${seconds} s, stopping\n`);
+    await stopAll();
+    process.exit(1);
+  }, seconds * 1000);
+  for (const signal of ['SIGINT', 'SIGTERM']) process.on(signal, async () => { await stopAll(); process.exit(130); });
+  return deadline;
+}
