@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 #include "zfp/bit_reader.h"
 #include "zfp/permutations.h"
@@ -215,35 +216,113 @@ struct CoefficientSink<Isa, uint32_t, Size, InBlockOrder> {
   }
 };
 
+// Planes collected in byte lanes (Isa::Planes, 16 coefficients each), for blocks of up to 64
+// coefficients: every eighth plane the lanes are widened, shifted to their plane and added to
+// the coefficients (CoefficientSink), instead of adding every set bit to its coefficient.
+template <class Isa, class UInt, uint32_t Size, bool InBlockOrder>
+struct LanePlanes {
+  static constexpr uint32_t kChunks = (Size + 15) / 16;
+  typename Isa::Planes lanes[kChunks];
+  CoefficientSink<Isa, UInt, Size, InBlockOrder> sink;
+  LanePlanes() {
+    for (auto& l : lanes) l = Isa::no_planes();
+  }
+  // Plane k. k starts at a multiple of 8 and drops by one a plane, so every eighth plane it is
+  // one again: no counter of its own (in WASM every live counter of the plane loop is a stack slot).
+  RIGSTREAM_INLINE void push(uint64_t plane, uint32_t k) {
+    for (uint32_t j = 0; j < kChunks; ++j) lanes[j] = Isa::push_plane(lanes[j], static_cast<uint32_t>(plane >> (16 * j)) & 0xffff);
+    if (k % 8 == 0) {
+      sink.add(lanes, k);
+      for (auto& l : lanes) l = Isa::no_planes();
+    }
+  }
+  // `count` planes of Size bits from k - 1 down, the first in the lowest bits of `planes`.
+  RIGSTREAM_INLINE void push_verbatim(uint64_t planes, uint32_t count, uint32_t& k) {
+    for (; count; --count) {
+      push(planes & ((uint64_t{1} << Size) - 1), --k);
+      planes >>= Size;
+    }
+  }
+  // k: the lowest plane pushed.
+  RIGSTREAM_INLINE void store(UInt* data, uint32_t k) {
+    if (k % 8 != 0) sink.add(lanes, k);  // the planes since the last add
+    sink.store(data);
+  }
+};
+
+// The planes of a 1D block of 32-bit coefficients (four of them, at most 32 planes) as the
+// nibbles of a 128-bit shift register: a plane is two shifts and two ORs of scalar code, where
+// a vector push (Isa::push_plane) is a broadcast, constants that V8 builds anew in every
+// iteration and a flush every eighth plane. Nibble q holds the q-th lowest plane pushed; bit i
+// of a nibble is coefficient i's.
+struct NibblePlanes {
+  uint64_t low = 0, high = 0;
+  RIGSTREAM_INLINE void push(uint64_t plane, uint32_t /*k*/) {
+    high = (high << 4) | (low >> 60);
+    low = (low << 4) | plane;
+  }
+  // `count` (at most 15) planes of 4 bits from k - 1 down, the first in the lowest nibble of
+  // `planes` (as they follow in the stream), all at once: their nibbles reversed (the last
+  // lowest, as push leaves them) and shifted in.
+  RIGSTREAM_INLINE void push_verbatim(uint64_t planes, uint32_t count, uint32_t& k) {
+    if (count == 0) return;
+    k -= count;
+    uint64_t x = __builtin_bswap64(planes);
+    x = ((x >> 4) & 0x0f0f0f0f0f0f0f0full) | ((x & 0x0f0f0f0f0f0f0f0full) << 4);  // nibbles reversed
+    x >>= 64 - 4 * count;
+    const uint32_t shift = 4 * count;  // 4..60
+    high = (high << shift) | (low >> (64 - shift));
+    low = (low << shift) | x;
+  }
+  // k: the lowest plane pushed. The 4x4 bit matrix of every 16-bit group is transposed (group
+  // g's nibble i: coefficient i's bits of planes 4g .. 4g + 3 above k), then the 4x4 matrix of
+  // nibbles, which leaves coefficient i's planes k .. k + 15 in 16-bit group i of `low`, in bit
+  // order, and its planes k + 16 .. k + 31 in group i of `high`.
+  RIGSTREAM_INLINE void store(uint32_t* data, uint32_t k) const {
+    const uint64_t lo = transpose_nibbles(low), hi = transpose_nibbles(high);
+    for (uint32_t i = 0; i < 4; ++i) {
+      const uint32_t planes = static_cast<uint32_t>((lo >> (16 * i)) & 0xffff) | static_cast<uint32_t>(hi >> (16 * i)) << 16;
+      data[i] = planes << k;  // (k + the planes pushed <= 32)
+    }
+  }
+  static RIGSTREAM_INLINE uint64_t transpose_nibbles(uint64_t x) {
+    uint64_t t = (x ^ (x >> 3)) & 0x0a0a0a0a0a0a0a0aull;  // bits in each 16-bit group: 1-bit pairs,
+    x ^= t ^ (t << 3);
+    t = (x ^ (x >> 6)) & 0x00cc00cc00cc00ccull;  // 2-bit pairs
+    x ^= t ^ (t << 6);
+    t = (x ^ (x >> 12)) & 0x0000f0f00000f0f0ull;  // nibbles: nibble pairs,
+    x ^= t ^ (t << 12);
+    t = (x ^ (x >> 24)) & 0x00000000ff00ff00ull;  // byte pairs
+    return x ^ t ^ (t << 24);
+  }
+};
+
 // Decodes up to `maxbits` bits of bit planes (most significant first, at most `maxprec` of them)
 // of `Size` unsigned coefficients. Returns the bits consumed. Plane k holds bit k of every
 // coefficient: first the bits of the n coefficients already known to be significant, verbatim,
 // then a unary run-length code for where the next significant coefficients are.
-//
-// Blocks of up to 64 coefficients collect each plane as a mask and push it into byte lanes
-// (Isa::Planes, 16 coefficients each); every eighth plane the lanes are widened, shifted to their
-// plane and added to the coefficients, instead of adding every set bit to its coefficient.
 template <class Isa, class UInt, uint32_t Size, bool Budget, PlaneReads Reads = PlaneReads::checked,
           bool InBlockOrder = false>
 RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint32_t maxprec, UInt* data) {
   static_assert(Size <= 64, "use decode_many_ints");
   constexpr uint32_t intprec = 8 * sizeof(UInt);
-  constexpr uint32_t kChunks = (Size + 15) / 16;
   // A local copy keeps the reader in registers: stores through `data` could otherwise alias it.
   BitReader in = stream;
   const uint32_t kmin = intprec > maxprec ? intprec - maxprec : 0;
   // Without a budget (only small blocks: decode_coefficients) a block cannot run out of bits,
   // so the loop keeps one counter less and the bits used are the distance moved.
   uint32_t bits = maxbits;
-  CoefficientSink<Isa, UInt, Size, InBlockOrder> sink;
-  typename Isa::Planes lanes[kChunks];
-  for (auto& l : lanes) l = Isa::no_planes();
+  constexpr bool kNibbles = Size == 4 && intprec == 32;
+  std::conditional_t<kNibbles, NibblePlanes, LanePlanes<Isa, UInt, Size, InBlockOrder>> planes;
   uint32_t n = 0;
   uint32_t k = intprec;
   static_assert(Reads != PlaneReads::one_window || (Budget && Size <= 16), "one window needs a budget");
   uint64_t window = Reads == PlaneReads::one_window ? in.peek() : 0;
   uint32_t unused = 0;  // one_window has a budget: plane_from_window counts in `bits`
-  while ((!Budget || bits) && k > kmin) {
+  // One window: once every coefficient is significant, a plane is its Size bits verbatim and
+  // nothing else, so the rest of the window is whole planes (the last cut short by the budget).
+  constexpr bool kVerbatimTail = Reads == PlaneReads::one_window;
+  while ((!Budget || bits) && k > kmin && (!kVerbatimTail || n < Size)) {
     --k;
     uint64_t x;
     if constexpr (Reads == PlaneReads::one_window) {
@@ -253,16 +332,14 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
     } else {
       x = decode_large_plane<Size>(in, n, bits);
     }
-    for (uint32_t j = 0; j < kChunks; ++j) lanes[j] = Isa::push_plane(lanes[j], static_cast<uint32_t>(x >> (16 * j)) & 0xffff);
-    // k starts at a multiple of 8 and drops by one a plane, so every eighth plane it is one
-    // again: no counter of its own (in WASM every live counter of this loop was a stack slot).
-    if (k % 8 == 0) {
-      sink.add(lanes, k);
-      for (auto& l : lanes) l = Isa::no_planes();
-    }
+    planes.push(x, k);
   }
-  if (k % 8 != 0) sink.add(lanes, k);  // the planes since the last add
-  sink.store(data);
+  if constexpr (kVerbatimTail) {
+    const uint32_t tail = bits < Size * (k - kmin) ? bits : Size * (k - kmin);
+    bits -= tail;
+    planes.push_verbatim(window & BitReader::low_mask(tail), (tail + Size - 1) / Size, k);
+  }
+  planes.store(data, k);
   if (Reads == PlaneReads::one_window) in.advance(maxbits - bits);
   // Only the position goes back (the caller's reader still holds where the block began): what
   // stays live through the loop is what it uses, one register each (in WASM a spilled one costs

@@ -72,25 +72,72 @@ class BlockDecoder {
     }
   }
 
+  // Lossy 1D float blocks can be decoded four at a time (decode_four).
+  static constexpr bool kFourAtOnce = std::is_same_v<Scalar, float> && Dims == 1;
+  bool four_at_once() const { return kFourAtOnce && !reversible_; }
+
+  // Four consecutive lossy 1D blocks into `out` (16 values): each block's bit planes on their
+  // own, then the negabinary map, the lift and the scaling of all four at once, a block a vector
+  // lane (the lift of one 4-value line was scalar code per block, and in fixed-rate 1D fields,
+  // 64 bits a block, what a block costs besides its planes is much of the decode).
+  // Returns false, with `out` untouched, when the blocks end past the input.
+  template <bool Enable = kFourAtOnce, std::enable_if_t<Enable, int> = 0>
+  bool decode_four(BitReader& in, float* out) {
+    using V = typename Isa::I32x4;
+    alignas(16) UInt coded[16];
+    float scale[4];
+    for (uint32_t b = 0; b < 4; ++b) {
+      int emax;
+      if (read_lossy(in, coded + 4 * b, emax)) {
+        scale[b] = dequantize_unit<float>(emax);
+      } else {
+        for (uint32_t i = 0; i < 4; ++i) coded[4 * b + i] = 0;  // negabinary 0 is 0
+        scale[b] = 0;
+      }
+    }
+    if (in.past_end()) return false;
+    V v[4];
+    for (uint32_t b = 0; b < 4; ++b) {
+      const V u = Isa::load(reinterpret_cast<const int32_t*>(coded) + 4 * b);
+      v[b] = Isa::sub(Isa::bit_xor(u, T::negabinary_mask), Isa::splat(T::negabinary_mask));
+    }
+    Isa::transpose(v[0], v[1], v[2], v[3]);  // vector i: coefficient i of the four blocks
+    InverseLift::apply<Isa>(v[0], v[1], v[2], v[3]);
+    Isa::transpose(v[0], v[1], v[2], v[3]);
+    for (uint32_t b = 0; b < 4; ++b) Isa::store_scaled(out + 4 * b, v[b], scale[b]);
+    return true;
+  }
+
  private:
   void decode_lossy(BitReader& in, Scalar* out) {
+    UInt ublock[kSize];
+    int emax;
+    if (!read_lossy(in, ublock, emax)) {
+      for (uint32_t i = 0; i < kSize; ++i) out[i] = 0;
+      return;
+    }
+    Int iblock[kSize];
+    finish_int_block(ublock, iblock, false);
+    cast(iblock, out, emax);
+  }
+
+  // A lossy block's flag, exponent and bit planes (negabinary, in coding order). Returns false
+  // for an all-zero block, whose `ublock` is left as it was.
+  RIGSTREAM_INLINE bool read_lossy(BitReader& in, UInt* ublock, int& emax) {
     uint32_t bits = 1;
     // The flag bit and the exponent from one window (1 + ebits <= 12 bits).
     const uint64_t head = in.peek();
     if (!(head & 1)) {
       in.advance(1);
-      for (uint32_t i = 0; i < kSize; ++i) out[i] = 0;
       if (p_.minbits > bits) in.skip(p_.minbits - bits);
-      return;
+      return false;
     }
     bits += T::ebits;
     in.advance(1 + T::ebits);
-    const int emax = static_cast<int>((head >> 1) & BitReader::low_mask(T::ebits)) - T::ebias;
-    const uint32_t maxprec = precision(emax);
-    Int iblock[kSize];
-    decode_int_block(in, static_cast<int32_t>(remaining(p_.minbits, bits)),
-                     remaining(p_.maxbits, bits), maxprec, iblock, false);
-    cast(iblock, out, emax);
+    emax = static_cast<int>((head >> 1) & BitReader::low_mask(T::ebits)) - T::ebias;
+    read_coefficients(in, static_cast<int32_t>(remaining(p_.minbits, bits)), remaining(p_.maxbits, bits),
+                      precision(emax), ublock);
+    return true;
   }
 
   // Reversible blocks start with two flag bits: 0 = all zeros; 10 = block-floating-point with
@@ -143,9 +190,19 @@ class BlockDecoder {
   void decode_int_block(BitReader& in, int32_t minbits, uint32_t maxbits, uint32_t maxprec,
                         Int* iblock, bool reversible) {
     UInt ublock[kSize];
+    read_coefficients(in, minbits, maxbits, maxprec, ublock);
+    finish_int_block(ublock, iblock, reversible);
+  }
+
+  RIGSTREAM_INLINE void read_coefficients(BitReader& in, int32_t minbits, uint32_t maxbits, uint32_t maxprec,
+                                          UInt* ublock) {
     const int32_t bits = static_cast<int32_t>(
         decode_coefficients<Isa, UInt, kSize, kLanesInBlockOrder>(in, maxbits, maxprec, ublock));
     if (bits < minbits) in.skip(static_cast<uint64_t>(minbits - bits));
+  }
+
+  // Negabinary coefficients in coding order to the block's integers.
+  static void finish_int_block(const UInt* ublock, Int* iblock, bool reversible) {
     if constexpr (kLanesInBlockOrder) {
       for (uint32_t i = 0; i < kSize; ++i) iblock[i] = from_negabinary<Scalar>(ublock[i]);
     } else {
@@ -212,6 +269,11 @@ void scatter(const Scalar* block, Out* out, const uint64_t* size, const uint64_t
 
 Error stream_error(ErrorCode code, const std::string& message) { return make_error(code, "", message); }
 
+Error truncated(const BitReader& in) {
+  return stream_error(ErrorCode::zfp_truncated, "zfp stream is truncated: " + std::to_string(in.size_bits() / 8) +
+                                                    " bytes end inside block data");
+}
+
 template <class Isa, class Scalar, class Out, int Dims>
 Error decode_blocks(BitReader& in, const Header& h, Out* out) {
   BlockDecoder<Isa, Scalar, Dims> decoder(h.params);
@@ -219,16 +281,21 @@ Error decode_blocks(BitReader& in, const Header& h, Out* out) {
   uint64_t size[4] = {1, 1, 1, 1};
   for (int d = 0; d < Dims; ++d) size[d] = h.size[d];
   uint64_t origin[4] = {0, 0, 0, 0};
+  uint64_t first_x = 0;  // where the blocks one at a time begin
+  if constexpr (decltype(decoder)::kFourAtOnce && std::is_same_v<Out, float>) {
+    // 1D: four whole blocks are 16 consecutive values of the output.
+    if (decoder.four_at_once()) {
+      for (; first_x + 16 <= size[0]; first_x += 16) {
+        if (!decoder.decode_four(in, out + first_x)) return truncated(in);
+      }
+    }
+  }
   for (origin[3] = 0; origin[3] < size[3]; origin[3] += 4)
     for (origin[2] = 0; origin[2] < size[2]; origin[2] += 4)
       for (origin[1] = 0; origin[1] < size[1]; origin[1] += 4)
-        for (origin[0] = 0; origin[0] < size[0]; origin[0] += 4) {
+        for (origin[0] = first_x; origin[0] < size[0]; origin[0] += 4) {
           decoder.decode(in, block);
-          if (in.past_end()) {
-            return stream_error(ErrorCode::zfp_truncated,
-                                "zfp stream is truncated: " + std::to_string(in.size_bits() / 8) +
-                                    " bytes end inside block data");
-          }
+          if (in.past_end()) return truncated(in);
           scatter<Scalar, Out, Dims>(block, out, size, origin);
         }
   return Error{};
