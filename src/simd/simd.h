@@ -10,8 +10,9 @@
 //           Which lane holds which coefficient is the instruction set's own choice (SimdIsa
 //           interleaves them, see kPlaneSelect); store_lanes and widen_lanes give them back in
 //           coefficient order.
-//   I32x4   four 32-bit integers with wrapping add/sub, shifts, a 4x4 transpose and the
-//           conversion to float (round to nearest, as static_cast).
+//   I32x4   four 32-bit integers with wrapping add/sub, shifts, bitwise operations, a 4x4
+//           transpose and the conversion to float (round to nearest, as static_cast).
+//   reverse_bytes(uint64_t) is a byte swap, however the target does it fastest.
 //   Bytes   16 bytes (SimdIsa only): compares, masks and the sextet packing of base64; the text
 //           kernels have their own scalar reference code instead of a ScalarIsa counterpart.
 //
@@ -111,6 +112,19 @@ struct ScalarIsa {
     for (int i = 0; i < 4; ++i) a.lane[i] = static_cast<uint32_t>(static_cast<int32_t>(a.lane[i]) >> 1);
     return a;
   }
+  static RIGSTREAM_INLINE I32x4 shr(I32x4 a, uint32_t n) {  // logical
+    for (int i = 0; i < 4; ++i) a.lane[i] >>= n;
+    return a;
+  }
+  static RIGSTREAM_INLINE I32x4 bit_and(I32x4 a, uint32_t m) {
+    for (int i = 0; i < 4; ++i) a.lane[i] &= m;
+    return a;
+  }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) {
+    for (int i = 0; i < 4; ++i) a.lane[i] ^= b.lane[i];
+    return a;
+  }
+  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) { return __builtin_bswap64(x); }
   // Lanes i..i+3 of 16 byte lanes widened to 32 bits and shifted left by k.
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     uint8_t bytes[16];
@@ -165,12 +179,14 @@ struct SimdIsa {
   // The byte lane of coefficient i in that layout.
   static constexpr uint32_t lane_of(uint32_t i) { return i < 8 ? 2 * i : 2 * (i - 8) + 1; }
   // reorder_lanes(p, index): lane i of the result is lane index[i] of p (a byte shuffle), where
-  // RIGSTREAM_SIMD_BYTE_LOOKUP has one; kReordersLanes says whether it exists.
+  // RIGSTREAM_SIMD_BYTE_LOOKUP has one; kReordersLanes says whether it exists, and with it
+  // reorder_bytes, the same on the bytes of an I32x4.
 #if defined(RIGSTREAM_SIMD_BYTE_LOOKUP)
   static constexpr bool kReordersLanes = true;
   static RIGSTREAM_INLINE Planes reorder_lanes(Planes p, Bytes index) {
     return Planes{lookup16(Bytes{p.v}, index).v};
   }
+  static RIGSTREAM_INLINE I32x4 reorder_bytes(I32x4 v, Bytes index) { return I32x4{lookup16(Bytes{v.v}, index).v}; }
 #else
   static constexpr bool kReordersLanes = false;
 #endif
@@ -224,6 +240,14 @@ struct SimdIsa {
     return I32x4{_mm_sll_epi32(a.v, _mm_cvtsi32_si128(static_cast<int>(n)))};
   }
   static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) { return I32x4{_mm_srai_epi32(a.v, 1)}; }
+  static RIGSTREAM_INLINE I32x4 shr(I32x4 a, uint32_t n) {
+    return I32x4{_mm_srl_epi32(a.v, _mm_cvtsi32_si128(static_cast<int>(n)))};
+  }
+  static RIGSTREAM_INLINE I32x4 bit_and(I32x4 a, uint32_t m) {
+    return I32x4{_mm_and_si128(a.v, _mm_set1_epi32(static_cast<int>(m)))};
+  }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) { return I32x4{_mm_xor_si128(a.v, b.v)}; }
+  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) { return __builtin_bswap64(x); }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     const __m128i zero = _mm_setzero_si128();
     const __m128i count = _mm_cvtsi32_si128(static_cast<int>(k));
@@ -304,6 +328,17 @@ struct SimdIsa {
   static RIGSTREAM_INLINE I32x4 splat(uint32_t x) { return I32x4{wasm_i32x4_splat(static_cast<int32_t>(x))}; }
   static RIGSTREAM_INLINE I32x4 shl(I32x4 a, uint32_t n) { return I32x4{wasm_i32x4_shl(a.v, n)}; }
   static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) { return I32x4{wasm_i32x4_shr(a.v, 1)}; }
+  static RIGSTREAM_INLINE I32x4 shr(I32x4 a, uint32_t n) { return I32x4{wasm_u32x4_shr(a.v, n)}; }
+  static RIGSTREAM_INLINE I32x4 bit_and(I32x4 a, uint32_t m) {
+    return I32x4{wasm_v128_and(a.v, wasm_i32x4_splat(static_cast<int32_t>(m)))};
+  }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) { return I32x4{wasm_v128_xor(a.v, b.v)}; }
+  // WebAssembly has no byte swap: clang spells bswap as 8 shifts, 8 masks and 7 ORs; a byte
+  // shuffle of a vector is a few instructions.
+  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) {
+    const v128_t v = wasm_i64x2_splat(static_cast<int64_t>(x));
+    return static_cast<uint64_t>(wasm_i64x2_extract_lane(wasm_i8x16_shuffle(v, v, 7, 6, 5, 4, 3, 2, 1, 0, 15, 14, 13, 12, 11, 10, 9, 8), 0));
+  }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     const v128_t lo = wasm_v128_and(p.v, wasm_i16x8_splat(0xff)), hi = wasm_u16x8_shr(p.v, 8);
     out[0].v = wasm_i32x4_shl(wasm_u32x4_extend_low_u16x8(lo), k);
@@ -377,6 +412,12 @@ struct SimdIsa {
   static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) {
     return I32x4{vreinterpretq_u32_s32(vshrq_n_s32(vreinterpretq_s32_u32(a.v), 1))};
   }
+  static RIGSTREAM_INLINE I32x4 shr(I32x4 a, uint32_t n) {
+    return I32x4{vshlq_u32(a.v, vdupq_n_s32(-static_cast<int32_t>(n)))};
+  }
+  static RIGSTREAM_INLINE I32x4 bit_and(I32x4 a, uint32_t m) { return I32x4{vandq_u32(a.v, vdupq_n_u32(m))}; }
+  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) { return I32x4{veorq_u32(a.v, b.v)}; }
+  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) { return __builtin_bswap64(x); }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     const uint16x8_t v = vreinterpretq_u16_u32(p.v);
     const uint16x8_t lo = vandq_u16(v, vdupq_n_u16(0xff)), hi = vshrq_n_u16(v, 8);

@@ -255,6 +255,7 @@ struct LanePlanes {
 // a vector push (Isa::push_plane) is a broadcast, constants that V8 builds anew in every
 // iteration and a flush every eighth plane. Nibble q holds the q-th lowest plane pushed; bit i
 // of a nibble is coefficient i's.
+template <class Isa>
 struct NibblePlanes {
   uint64_t low = 0, high = 0;
   RIGSTREAM_INLINE void push(uint64_t plane, uint32_t /*k*/) {
@@ -267,7 +268,7 @@ struct NibblePlanes {
   RIGSTREAM_INLINE void push_verbatim(uint64_t planes, uint32_t count, uint32_t& k) {
     if (count == 0) return;
     k -= count;
-    uint64_t x = __builtin_bswap64(planes);
+    uint64_t x = Isa::reverse_bytes(planes);
     x = ((x >> 4) & 0x0f0f0f0f0f0f0f0full) | ((x & 0x0f0f0f0f0f0f0f0full) << 4);  // nibbles reversed
     x >>= 64 - 4 * count;
     const uint32_t shift = 4 * count;  // 4..60
@@ -276,14 +277,35 @@ struct NibblePlanes {
   }
   // k: the lowest plane pushed. The 4x4 bit matrix of every 16-bit group is transposed (group
   // g's nibble i: coefficient i's bits of planes 4g .. 4g + 3 above k), then the 4x4 matrix of
-  // nibbles, which leaves coefficient i's planes k .. k + 15 in 16-bit group i of `low`, in bit
-  // order, and its planes k + 16 .. k + 31 in group i of `high`.
+  // nibbles of each 64-bit word, which leaves coefficient i's planes k .. k + 15 in 16-bit group
+  // i of `low`, in bit order, and its planes k + 16 .. k + 31 in group i of `high`.
   RIGSTREAM_INLINE void store(uint32_t* data, uint32_t k) const {
-    const uint64_t lo = transpose_nibbles(low), hi = transpose_nibbles(high);
-    for (uint32_t i = 0; i < 4; ++i) {
-      const uint32_t planes = static_cast<uint32_t>((lo >> (16 * i)) & 0xffff) | static_cast<uint32_t>(hi >> (16 * i)) << 16;
-      data[i] = planes << k;  // (k + the planes pushed <= 32)
+    if constexpr (Isa::kReordersLanes) {
+      // Both words in one vector: the swaps that stay inside 32-bit lanes as vector operations,
+      // the last (bytes 1, 3 with 4, 6 of each word) and the gathering of each coefficient's
+      // two 16-bit groups as one byte shuffle.
+      int32_t words[4];
+      std::memcpy(words, &low, 8);
+      std::memcpy(words + 2, &high, 8);
+      auto x = Isa::load(words);
+      x = delta_swap(x, 3, 0x0a0a0a0au);
+      x = delta_swap(x, 6, 0x00cc00ccu);
+      x = delta_swap(x, 12, 0x0000f0f0u);
+      static constexpr uint8_t kGather[16] = {0, 4, 8, 12, 2, 6, 10, 14, 1, 5, 9, 13, 3, 7, 11, 15};
+      x = Isa::reorder_bytes(x, Isa::load_bytes(kGather));
+      Isa::store(reinterpret_cast<int32_t*>(data), Isa::shl(x, k));  // (k + the planes pushed <= 32)
+    } else {
+      const uint64_t lo = transpose_nibbles(low), hi = transpose_nibbles(high);
+      for (uint32_t i = 0; i < 4; ++i) {
+        const uint32_t planes = static_cast<uint32_t>((lo >> (16 * i)) & 0xffff) | static_cast<uint32_t>(hi >> (16 * i)) << 16;
+        data[i] = planes << k;
+      }
     }
+  }
+  template <class V>
+  static RIGSTREAM_INLINE V delta_swap(V x, uint32_t shift, uint32_t mask) {  // 32-bit lanes
+    const V t = Isa::bit_and(Isa::bit_xor(x, Isa::shr(x, shift)), mask);
+    return Isa::bit_xor(x, Isa::bit_xor(t, Isa::shl(t, shift)));
   }
   static RIGSTREAM_INLINE uint64_t transpose_nibbles(uint64_t x) {
     uint64_t t = (x ^ (x >> 3)) & 0x0a0a0a0a0a0a0a0aull;  // bits in each 16-bit group: 1-bit pairs,
@@ -313,7 +335,7 @@ RIGSTREAM_INLINE uint32_t decode_ints(BitReader& stream, uint32_t maxbits, uint3
   // so the loop keeps one counter less and the bits used are the distance moved.
   uint32_t bits = maxbits;
   constexpr bool kNibbles = Size == 4 && intprec == 32;
-  std::conditional_t<kNibbles, NibblePlanes, LanePlanes<Isa, UInt, Size, InBlockOrder>> planes;
+  std::conditional_t<kNibbles, NibblePlanes<Isa>, LanePlanes<Isa, UInt, Size, InBlockOrder>> planes;
   uint32_t n = 0;
   uint32_t k = intprec;
   static_assert(Reads != PlaneReads::one_window || (Budget && Size <= 16), "one window needs a budget");
