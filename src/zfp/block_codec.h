@@ -293,12 +293,13 @@ struct NibblePlanes {
       x = delta_swap(x, 12, 0x0000f0f0u);
       static constexpr uint8_t kGather[16] = {0, 4, 8, 12, 2, 6, 10, 14, 1, 5, 9, 13, 3, 7, 11, 15};
       x = Isa::reorder_bytes(x, Isa::load_bytes(kGather));
-      Isa::store(reinterpret_cast<int32_t*>(data), Isa::shl(x, k));  // (k + the planes pushed <= 32)
+      // k + the planes pushed <= 32; k = 32 (no planes) shifts zeros, whatever the lanes do with 32
+      Isa::store(reinterpret_cast<int32_t*>(data), Isa::shl(x, k));
     } else {
       const uint64_t lo = transpose_nibbles(low), hi = transpose_nibbles(high);
       for (uint32_t i = 0; i < 4; ++i) {
         const uint32_t planes = static_cast<uint32_t>((lo >> (16 * i)) & 0xffff) | static_cast<uint32_t>(hi >> (16 * i)) << 16;
-        data[i] = planes << k;
+        data[i] = static_cast<uint32_t>(uint64_t{planes} << k);  // k = 32: no planes, 0
       }
     }
   }
