@@ -11,8 +11,10 @@
 //           interleaves them, see kPlaneSelect); store_lanes and widen_lanes give them back in
 //           coefficient order.
 //   I32x4   four 32-bit integers with wrapping add/sub, shifts, bitwise operations, a 4x4
-//           transpose and the conversion to float (round to nearest, as static_cast).
-//   reverse_bytes(uint64_t) is a byte swap, however the target does it fastest.
+//           transpose and the conversion to float (round to nearest, as static_cast). Every
+//           Isa has all of them, the reference included, though a kernel may use some only
+//           where kReordersLanes (the bit transpose of 1D zfp blocks).
+// Besides the types: reverse_bytes(uint64_t), a byte swap however the target does it fastest.
 //   Bytes   16 bytes (SimdIsa only): compares, masks and the sextet packing of base64; the text
 //           kernels have their own scalar reference code instead of a ScalarIsa counterpart.
 //
@@ -435,7 +437,14 @@ struct SimdIsa {
     d.v = vcombine_u32(vget_high_u32(ab.val[1]), vget_high_u32(cd.val[1]));
   }
   static RIGSTREAM_INLINE void store_scaled(float* out, I32x4 v, float scale) {
+#if defined(__aarch64__)
     vst1q_f32(out, vmulq_f32(vdupq_n_f32(scale), vcvtq_f32_s32(vreinterpretq_s32_u32(v.v))));
+#else
+    // ARMv7 NEON arithmetic always flushes subnormals to zero; the scalar unit does not.
+    int32_t lanes[4];
+    store(lanes, v);
+    for (int i = 0; i < 4; ++i) out[i] = scale * static_cast<float>(lanes[i]);
+#endif
   }
 
   static RIGSTREAM_INLINE uint8x16_t u8(Bytes b) { return vreinterpretq_u8_u32(b.v); }

@@ -253,8 +253,8 @@ struct LanePlanes {
 // The planes of a 1D block of 32-bit coefficients (four of them, at most 32 planes) as the
 // nibbles of a 128-bit shift register: a plane is two shifts and two ORs of scalar code, where
 // a vector push (Isa::push_plane) is a broadcast, constants that V8 builds anew in every
-// iteration and a flush every eighth plane. Nibble q holds the q-th lowest plane pushed; bit i
-// of a nibble is coefficient i's.
+// iteration and a flush every eighth plane. After the last push, nibble q holds plane k + q (k:
+// the lowest plane pushed); bit i of a nibble is coefficient i's.
 template <class Isa>
 struct NibblePlanes {
   uint64_t low = 0, high = 0;
@@ -262,10 +262,12 @@ struct NibblePlanes {
     high = (high << 4) | (low >> 60);
     low = (low << 4) | plane;
   }
-  // `count` (at most 15) planes of 4 bits from k - 1 down, the first in the lowest nibble of
-  // `planes` (as they follow in the stream), all at once: their nibbles reversed (the last
-  // lowest, as push leaves them) and shifted in.
+  // `count` planes of 4 bits from k - 1 down, the first in the lowest nibble of `planes` (as
+  // they follow in the stream), all at once: their nibbles reversed (the last lowest, as push
+  // leaves them) and shifted in. They come from one window, so count <= 15 and every shift
+  // below is under 64.
   RIGSTREAM_INLINE void push_verbatim(uint64_t planes, uint32_t count, uint32_t& k) {
+    static_assert((BitReader::kWindowBits + 3) / 4 <= 15, "a window holds at most 15 planes of 4 bits");
     if (count == 0) return;
     k -= count;
     uint64_t x = Isa::reverse_bytes(planes);
@@ -284,9 +286,10 @@ struct NibblePlanes {
       // Both words in one vector: the swaps that stay inside 32-bit lanes as vector operations,
       // the last (bytes 1, 3 with 4, 6 of each word) and the gathering of each coefficient's
       // two 16-bit groups as one byte shuffle.
-      int32_t words[4];
-      std::memcpy(words, &low, 8);
-      std::memcpy(words + 2, &high, 8);
+      // The words by value, so that lane 0 holds the low half on any byte order (the byte
+      // shuffle indexes register bytes, which are little-endian in every lane layout here).
+      const int32_t words[4] = {static_cast<int32_t>(low), static_cast<int32_t>(low >> 32),
+                                static_cast<int32_t>(high), static_cast<int32_t>(high >> 32)};
       auto x = Isa::load(words);
       x = delta_swap(x, 3, 0x0a0a0a0au);
       x = delta_swap(x, 6, 0x00cc00ccu);

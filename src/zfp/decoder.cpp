@@ -80,7 +80,9 @@ class BlockDecoder {
   // own, then the negabinary map, the lift and the scaling of all four at once, a block a vector
   // lane (the lift of one 4-value line was scalar code per block, and in fixed-rate 1D fields,
   // 64 bits a block, what a block costs besides its planes is much of the decode).
-  // Returns false, with `out` untouched, when the blocks end past the input.
+  // Returns false, with `out` untouched, when the blocks end past the input. The same steps as
+  // finish_int_block + cast for one block (which the blocks of a partial group take): a change
+  // to either is a change to both, and the differential tests decode fields of every length.
   template <bool Enable = kFourAtOnce, std::enable_if_t<Enable, int> = 0>
   bool decode_four(BitReader& in, float* out) {
     using V = typename Isa::I32x4;
