@@ -10,11 +10,10 @@
 //           Which lane holds which coefficient is the instruction set's own choice (SimdIsa
 //           interleaves them, see kPlaneSelect); store_lanes and widen_lanes give them back in
 //           coefficient order.
-//   I32x4   four 32-bit integers with wrapping add/sub, shifts, bitwise operations, a 4x4
-//           transpose and the conversion to float (round to nearest, as static_cast). Every
-//           Isa has all of them, the reference included, though a kernel may use some only
-//           where kReordersLanes (the bit transpose of 1D zfp blocks).
-// Besides the types: reverse_bytes(uint64_t), a byte swap however the target does it fastest.
+//   I32x4   four 32-bit integers with wrapping add/sub, shifts, a 4x4 transpose and the
+//           conversion to float (round to nearest, as static_cast); where kReordersLanes also
+//           reorder_bytes and the bitwise shr, bit_and, bit_xor (the bit transpose of 1D zfp
+//           blocks uses them only there).
 //   Bytes   16 bytes (SimdIsa only): compares, masks and the sextet packing of base64; the text
 //           kernels have their own scalar reference code instead of a ScalarIsa counterpart.
 //
@@ -46,6 +45,19 @@
 
 namespace rigstream {
 namespace simd {
+
+// A byte swap, however the target does it fastest: WebAssembly has no byte swap instruction
+// (clang spells bswap as 8 shifts, 6 masks and 7 ORs, as V8 compiled them), but a byte shuffle
+// of a vector is a few instructions; elsewhere it is one instruction.
+RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) {
+#if defined(RIGSTREAM_SIMD_WASM)
+  const v128_t v = wasm_i64x2_splat(static_cast<int64_t>(x));
+  return static_cast<uint64_t>(
+      wasm_i64x2_extract_lane(wasm_i8x16_shuffle(v, v, 7, 6, 5, 4, 3, 2, 1, 0, 15, 14, 13, 12, 11, 10, 9, 8), 0));
+#else
+  return __builtin_bswap64(x);
+#endif
+}
 
 // ---------------------------------------------------------------------------------------------
 // Scalar: a Planes value is two 64-bit words of 8 byte lanes each, filled through a table that
@@ -114,19 +126,6 @@ struct ScalarIsa {
     for (int i = 0; i < 4; ++i) a.lane[i] = static_cast<uint32_t>(static_cast<int32_t>(a.lane[i]) >> 1);
     return a;
   }
-  static RIGSTREAM_INLINE I32x4 shr(I32x4 a, uint32_t n) {  // logical
-    for (int i = 0; i < 4; ++i) a.lane[i] >>= n;
-    return a;
-  }
-  static RIGSTREAM_INLINE I32x4 bit_and(I32x4 a, uint32_t m) {
-    for (int i = 0; i < 4; ++i) a.lane[i] &= m;
-    return a;
-  }
-  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) {
-    for (int i = 0; i < 4; ++i) a.lane[i] ^= b.lane[i];
-    return a;
-  }
-  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) { return __builtin_bswap64(x); }
   // Lanes i..i+3 of 16 byte lanes widened to 32 bits and shifted left by k.
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     uint8_t bytes[16];
@@ -242,14 +241,6 @@ struct SimdIsa {
     return I32x4{_mm_sll_epi32(a.v, _mm_cvtsi32_si128(static_cast<int>(n)))};
   }
   static RIGSTREAM_INLINE I32x4 sar1(I32x4 a) { return I32x4{_mm_srai_epi32(a.v, 1)}; }
-  static RIGSTREAM_INLINE I32x4 shr(I32x4 a, uint32_t n) {
-    return I32x4{_mm_srl_epi32(a.v, _mm_cvtsi32_si128(static_cast<int>(n)))};
-  }
-  static RIGSTREAM_INLINE I32x4 bit_and(I32x4 a, uint32_t m) {
-    return I32x4{_mm_and_si128(a.v, _mm_set1_epi32(static_cast<int>(m)))};
-  }
-  static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) { return I32x4{_mm_xor_si128(a.v, b.v)}; }
-  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) { return __builtin_bswap64(x); }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     const __m128i zero = _mm_setzero_si128();
     const __m128i count = _mm_cvtsi32_si128(static_cast<int>(k));
@@ -335,12 +326,6 @@ struct SimdIsa {
     return I32x4{wasm_v128_and(a.v, wasm_i32x4_splat(static_cast<int32_t>(m)))};
   }
   static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) { return I32x4{wasm_v128_xor(a.v, b.v)}; }
-  // WebAssembly has no byte swap: clang spells bswap as 8 shifts, 8 masks and 7 ORs; a byte
-  // shuffle of a vector is a few instructions.
-  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) {
-    const v128_t v = wasm_i64x2_splat(static_cast<int64_t>(x));
-    return static_cast<uint64_t>(wasm_i64x2_extract_lane(wasm_i8x16_shuffle(v, v, 7, 6, 5, 4, 3, 2, 1, 0, 15, 14, 13, 12, 11, 10, 9, 8), 0));
-  }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     const v128_t lo = wasm_v128_and(p.v, wasm_i16x8_splat(0xff)), hi = wasm_u16x8_shr(p.v, 8);
     out[0].v = wasm_i32x4_shl(wasm_u32x4_extend_low_u16x8(lo), k);
@@ -419,7 +404,6 @@ struct SimdIsa {
   }
   static RIGSTREAM_INLINE I32x4 bit_and(I32x4 a, uint32_t m) { return I32x4{vandq_u32(a.v, vdupq_n_u32(m))}; }
   static RIGSTREAM_INLINE I32x4 bit_xor(I32x4 a, I32x4 b) { return I32x4{veorq_u32(a.v, b.v)}; }
-  static RIGSTREAM_INLINE uint64_t reverse_bytes(uint64_t x) { return __builtin_bswap64(x); }
   static RIGSTREAM_INLINE void widen_lanes(Planes p, uint32_t k, I32x4 out[4]) {
     const uint16x8_t v = vreinterpretq_u16_u32(p.v);
     const uint16x8_t lo = vandq_u16(v, vdupq_n_u16(0xff)), hi = vshrq_n_u16(v, 8);
@@ -443,7 +427,7 @@ struct SimdIsa {
     // ARMv7 NEON arithmetic always flushes subnormals to zero; the scalar unit does not.
     int32_t lanes[4];
     store(lanes, v);
-    for (int i = 0; i < 4; ++i) out[i] = scale * static_cast<float>(lanes[i]);
+    ScalarIsa::store_scaled(out, ScalarIsa::load(lanes), scale);
 #endif
   }
 

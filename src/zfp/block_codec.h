@@ -270,7 +270,7 @@ struct NibblePlanes {
     static_assert((BitReader::kWindowBits + 3) / 4 <= 15, "a window holds at most 15 planes of 4 bits");
     if (count == 0) return;
     k -= count;
-    uint64_t x = Isa::reverse_bytes(planes);
+    uint64_t x = simd::reverse_bytes(planes);
     x = ((x >> 4) & 0x0f0f0f0f0f0f0f0full) | ((x & 0x0f0f0f0f0f0f0f0full) << 4);  // nibbles reversed
     x >>= 64 - 4 * count;
     const uint32_t shift = 4 * count;  // 4..60
@@ -291,9 +291,10 @@ struct NibblePlanes {
       const int32_t words[4] = {static_cast<int32_t>(low), static_cast<int32_t>(low >> 32),
                                 static_cast<int32_t>(high), static_cast<int32_t>(high >> 32)};
       auto x = Isa::load(words);
-      x = delta_swap(x, 3, 0x0a0a0a0au);
-      x = delta_swap(x, 6, 0x00cc00ccu);
-      x = delta_swap(x, 12, 0x0000f0f0u);
+      for (const Swap& swap : kInLaneSwaps) {
+        const auto t = Isa::bit_and(Isa::bit_xor(x, Isa::shr(x, swap.shift)), swap.mask);
+        x = Isa::bit_xor(x, Isa::bit_xor(t, Isa::shl(t, swap.shift)));
+      }
       static constexpr uint8_t kGather[16] = {0, 4, 8, 12, 2, 6, 10, 14, 1, 5, 9, 13, 3, 7, 11, 15};
       x = Isa::reorder_bytes(x, Isa::load_bytes(kGather));
       // k + the planes pushed <= 32; k = 32 (no planes) shifts zeros, whatever the lanes do with 32
@@ -306,20 +307,23 @@ struct NibblePlanes {
       }
     }
   }
-  template <class V>
-  static RIGSTREAM_INLINE V delta_swap(V x, uint32_t shift, uint32_t mask) {  // 32-bit lanes
-    const V t = Isa::bit_and(Isa::bit_xor(x, Isa::shr(x, shift)), mask);
-    return Isa::bit_xor(x, Isa::bit_xor(t, Isa::shl(t, shift)));
+  // The transpose as delta swaps (the bits under `mask` trade places with those `shift` above
+  // them). The first three stay inside 32-bit halves: the 4x4 bit matrix of each 16-bit group
+  // (1-bit, then 2-bit pairs), then nibble pairs of the nibble matrix; the last swaps byte pairs.
+  struct Swap {
+    uint32_t shift, mask;  // the mask of a 32-bit half
+  };
+  static constexpr Swap kInLaneSwaps[3] = {{3, 0x0a0a0a0au}, {6, 0x00cc00ccu}, {12, 0x0000f0f0u}};
+  static RIGSTREAM_INLINE uint64_t delta_swap(uint64_t x, uint32_t shift, uint64_t mask) {
+    const uint64_t t = (x ^ (x >> shift)) & mask;
+    return x ^ t ^ (t << shift);
   }
   static RIGSTREAM_INLINE uint64_t transpose_nibbles(uint64_t x) {
-    uint64_t t = (x ^ (x >> 3)) & 0x0a0a0a0a0a0a0a0aull;  // bits in each 16-bit group: 1-bit pairs,
-    x ^= t ^ (t << 3);
-    t = (x ^ (x >> 6)) & 0x00cc00cc00cc00ccull;  // 2-bit pairs
-    x ^= t ^ (t << 6);
-    t = (x ^ (x >> 12)) & 0x0000f0f00000f0f0ull;  // nibbles: nibble pairs,
-    x ^= t ^ (t << 12);
-    t = (x ^ (x >> 24)) & 0x00000000ff00ff00ull;  // byte pairs
-    return x ^ t ^ (t << 24);
+    constexpr uint64_t kBothHalves = 0x0000000100000001ull;
+    x = delta_swap(x, kInLaneSwaps[0].shift, kInLaneSwaps[0].mask * kBothHalves);
+    x = delta_swap(x, kInLaneSwaps[1].shift, kInLaneSwaps[1].mask * kBothHalves);
+    x = delta_swap(x, kInLaneSwaps[2].shift, kInLaneSwaps[2].mask * kBothHalves);
+    return delta_swap(x, 24, 0x00000000ff00ff00ull);
   }
 };
 
@@ -441,6 +445,12 @@ template <class Scalar>
 typename Traits<Scalar>::Int from_negabinary(typename Traits<Scalar>::UInt x) {
   using T = Traits<Scalar>;
   return static_cast<typename T::Int>((x ^ T::negabinary_mask) - T::negabinary_mask);
+}
+// The same for the four 32-bit coefficients of a vector (float blocks).
+template <class Isa>
+RIGSTREAM_INLINE typename Isa::I32x4 from_negabinary_lanes(typename Isa::I32x4 x) {
+  constexpr uint32_t mask = Traits<float>::negabinary_mask;
+  return Isa::sub(Isa::bit_xor(x, mask), Isa::splat(mask));
 }
 
 // Inverse of zfp's non-orthogonal decorrelating transform on 4 values spaced `s` apart.

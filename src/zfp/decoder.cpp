@@ -74,7 +74,7 @@ class BlockDecoder {
 
   // Lossy 1D float blocks can be decoded four at a time (decode_four).
   static constexpr bool kFourAtOnce = std::is_same_v<Scalar, float> && Dims == 1;
-  bool four_at_once() const { return kFourAtOnce && !reversible_; }
+  bool lossy() const { return !reversible_; }
 
   // Four consecutive lossy 1D blocks into `out` (16 values): each block's bit planes on their
   // own, then the negabinary map, the lift and the scaling of all four at once, a block a vector
@@ -83,8 +83,8 @@ class BlockDecoder {
   // Returns false, with `out` untouched, when the blocks end past the input. The same steps as
   // finish_int_block + cast for one block (which the blocks of a partial group take): a change
   // to either is a change to both, and the differential tests decode fields of every length.
-  template <bool Enable = kFourAtOnce, std::enable_if_t<Enable, int> = 0>
   bool decode_four(BitReader& in, float* out) {
+    static_assert(kFourAtOnce, "four blocks at a time are 1D float blocks");
     using V = typename Isa::I32x4;
     alignas(16) UInt coded[16];
     float scale[4];
@@ -99,10 +99,7 @@ class BlockDecoder {
     }
     if (in.past_end()) return false;
     V v[4];
-    for (uint32_t b = 0; b < 4; ++b) {
-      const V u = Isa::load(reinterpret_cast<const int32_t*>(coded) + 4 * b);
-      v[b] = Isa::sub(Isa::bit_xor(u, T::negabinary_mask), Isa::splat(T::negabinary_mask));
-    }
+    for (uint32_t b = 0; b < 4; ++b) v[b] = from_negabinary_lanes<Isa>(Isa::load(reinterpret_cast<const int32_t*>(coded) + 4 * b));
     Isa::transpose(v[0], v[1], v[2], v[3]);  // vector i: coefficient i of the four blocks
     InverseLift::apply<Isa>(v[0], v[1], v[2], v[3]);
     Isa::transpose(v[0], v[1], v[2], v[3]);
@@ -286,7 +283,7 @@ Error decode_blocks(BitReader& in, const Header& h, Out* out) {
   uint64_t first_x = 0;  // where the blocks one at a time begin
   if constexpr (decltype(decoder)::kFourAtOnce && std::is_same_v<Out, float>) {
     // 1D: four whole blocks are 16 consecutive values of the output.
-    if (decoder.four_at_once()) {
+    if (decoder.lossy()) {
       for (; first_x + 16 <= size[0]; first_x += 16) {
         if (!decoder.decode_four(in, out + first_x)) return truncated(in);
       }
