@@ -12,6 +12,7 @@
 
 import { instantiate } from './runtime.js';
 import { sampleRig } from './sample.js';
+import { SpareBuffers, reclaimBuffer } from './spare-buffers.js';
 import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, RIG_TABLE, HUMANOID_JOINT_COUNT, METRICS_OPTIONS, RIG_FIGURES, TEAM_FIGURES, RIG_FIGURE_ROW, TEAM_FIGURE_ROW } from './constants.js';
 
 const STRING_ID = RIG_STRINGS.id, STRING_TYPE = RIG_STRINGS.type, STRING_NAME = RIG_STRINGS.name;
@@ -114,6 +115,7 @@ class Core {
     this.variant = runtime.variant;
     this.live = new Set();
     this.metrics = new Set();  // MotionMetrics objects, destroyed with the decoder
+    this.spares = new SpareBuffers();  // buffers of released copies, for the next toArrays()
     this.handle = this.x.rs_decoder_create();
     this.scratch = this.x.rs_alloc(16);  // out slots: a pointer at +0, a length at +4, a double at +8
     if (!this.handle || !this.scratch) throw new RigDecodeError('OUT_OF_MEMORY', '', 'cannot create a decoder');
@@ -648,12 +650,16 @@ class Segment {
 
   /**
    * A copy that outlives the segment (plain objects, the shape of a Segment without methods).
-   * All rigs' arrays are views of ONE new ArrayBuffer (`arrays.buffer`), so it transfers cheaply.
+   * All rigs' arrays are views of ONE ArrayBuffer (`arrays.buffer`), so it transfers cheaply: a
+   * new one, or one handed back with decoder.release(), which may be longer than the views.
    */
   toArrays() {
     const state = this.#state;
     if (!state.alive) throw new SegmentFreedError('toArrays() on a freed segment');
-    const arena = new Float32Array(state.memory.buffer, state.arena, state.arenaCount).slice();
+    const source = new Float32Array(state.memory.buffer, state.arena, state.arenaCount);
+    const spare = this.#core.spares.take(source.byteLength);
+    const arena = spare ? new Float32Array(spare, 0, source.length) : source.slice();
+    if (spare) arena.set(source);
     const rigs = this.rigs.map((rig) => {
       const part = (view) => arena.subarray((view.byteOffset - state.arena) / 4, (view.byteOffset - state.arena) / 4 + view.length);
       return {
@@ -848,6 +854,17 @@ class Decoder {
     return this.#live().decode(input, options);
   }
 
+  /**
+   * Hands the buffer of a SegmentArrays (from toArrays(), or its ArrayBuffer) back, so that a
+   * later toArrays() writes into it instead of new memory. Every view of the copy is detached
+   * (length 0) at once; an empty or already detached buffer is ignored, and so is everything
+   * after destroy(). At most SPARE_BUFFER_LIMIT (4) are kept.
+   */
+  release(arrays) {
+    const buffer = reclaimBuffer(arrays, 'decoder.release()');
+    if (buffer && this.#core) this.#core.spares.put(buffer);
+  }
+
   /** Decodes each input, calls fn(segment, index), frees the segment when fn returns or throws. */
   decodeEach(inputs, fn, options) {
     const results = [];
@@ -909,6 +926,7 @@ class Decoder {
       if (core.tableBuffer) core.x.rs_free(core.tableBuffer);
       if (core.metricsGeometry) core.x.rs_free(core.metricsGeometry);
     }
+    core.spares.clear();
     this.#core = null;
   }
 }

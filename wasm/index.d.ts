@@ -165,7 +165,8 @@ export interface SegmentArrays {
   readonly rigs: RigArrays[];
   /** Rigs a partial decode left out (empty after a strict decode; always set by this package). */
   readonly errors?: RigError[];
-  /** The one buffer all rig arrays view (transfer it to move the whole copy). */
+  /** The one buffer all rig arrays view (transfer it to move the whole copy); may be longer than
+   *  the views when it is a buffer handed back with release(). */
   readonly buffer: ArrayBuffer;
 }
 
@@ -226,7 +227,7 @@ export interface Segment {
   readonly freed: boolean;
   /** The rig with this id. */
   rig(id: string): Rig | undefined;
-  /** Copies every rig into one new ArrayBuffer. */
+  /** Copies every rig into one ArrayBuffer: new, or one given back with decoder.release(). */
   toArrays(): SegmentArrays;
   /** Releases the WASM memory and detaches outstanding views. Idempotent. */
   free(): void;
@@ -377,6 +378,10 @@ export interface Decoder {
   decodeEach<T>(inputs: Iterable<SegmentInput>, fn: (segment: Segment, index: number) => T, options?: DecodeOptions): T[];
   /** Decodes each input into a copy; nothing stays in WASM memory. */
   decodeMany(inputs: Iterable<SegmentInput>, options?: DecodeOptions): SegmentArrays[];
+  /** Hands a copy's buffer (or the copy) back: later toArrays() write into it instead of new
+   *  memory (at most 4 are kept). Every view of it is detached (length 0) at once; an empty or
+   *  detached buffer is ignored, as is everything after destroy(). Throws a TypeError otherwise. */
+  release(arrays: SegmentArrays | ArrayBuffer): void;
   /** Yields segments; each is freed when the next one is requested or the loop ends. */
   stream(inputs: AsyncIterable<SegmentInput> | Iterable<SegmentInput>, options?: DecodeOptions): AsyncGenerator<Segment, void, undefined>;
   /** Motion metrics over this decoder's segments (throws RigDecodeError for an unknown option). */
@@ -402,6 +407,10 @@ export interface WorkerDecoder {
   /** Decodes in the least busy worker. `transfer: true` hands an ArrayBuffer input (or a
    *  Uint8Array spanning its buffer) over instead of copying it. Rejects with RigDecodeError. */
   decode(input: SegmentInput, options?: DecodeOptions & { transfer?: boolean }): Promise<SegmentArrays>;
+  /** Hands a result's buffer (or the result) back: later results are written into it instead of
+   *  new memory. Every view of it is detached (length 0) at once; an empty or detached buffer is
+   *  ignored, as is everything after terminate(). Throws a TypeError for anything else. */
+  release(arrays: SegmentArrays | ArrayBuffer): void;
   /** Stops the workers; pending and later decodes reject with SegmentFreedError. */
   terminate(): void;
 }

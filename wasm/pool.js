@@ -3,6 +3,11 @@
 // least input bytes pending, and its result comes back as one transferred ArrayBuffer (packed.js).
 import { RigDecodeError, SegmentFreedError } from './core.js';
 import { unpackSegmentArrays } from './packed.js';
+import { SPARE_BUFFER_LIMIT, reclaimBuffer } from './spare-buffers.js';
+
+// Released buffers ride along with the next decode requests, a few per request (more than one,
+// so that workers catch up after a burst of releases).
+const SPARES_PER_REQUEST = 2;
 
 function reviveError(error) {
   if (error.name === 'RigDecodeError') return new RigDecodeError(error.code, error.path || '', error.detail || error.message);
@@ -109,6 +114,7 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
     throw error;
   }
   let terminated = null;
+  const released = [];  // buffers handed back with release(), for the workers' next replies
   return {
     /** 'simd' or 'scalar': the module the workers run. */
     variant,
@@ -130,11 +136,29 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
       if (!live.length) return Promise.reject(workers[0].broken);
       const target = live.reduce((best, w) => (w.pendingBytes < best.pendingBytes ? w : best));
       const message = { op: 'decode', input, options: decodeOptions({ fields, rigs, partial }) };
-      return target.call(nextId++, message, transfer ? transferable(input) : [], Math.max(1, inputBytes(input)), unpackSegmentArrays);
+      const transferList = transfer ? transferable(input) : [];
+      if (released.length) {
+        message.spares = released.splice(0, SPARES_PER_REQUEST);
+        transferList.push(...message.spares);
+      }
+      return target.call(nextId++, message, transferList, Math.max(1, inputBytes(input)), unpackSegmentArrays);
+    },
+    /**
+     * Hands the buffer of a decode's SegmentArrays (or that ArrayBuffer) back to the workers, which
+     * write later results into it instead of new memory. Every view of the copy is detached
+     * (length 0) at once; an empty or detached buffer is ignored, and so is everything after
+     * terminate(). At most SPARE_BUFFER_LIMIT per worker wait here for a decode to carry them.
+     */
+    release(arrays) {
+      const buffer = reclaimBuffer(arrays, 'pool.release()');
+      if (!buffer || terminated) return;
+      if (released.length >= SPARE_BUFFER_LIMIT * size) released.shift();
+      released.push(buffer);
     },
     /** Stops every worker; pending and later decodes reject with SegmentFreedError. */
     terminate() {
       terminated = terminated || new SegmentFreedError('the worker decoder was terminated');
+      released.length = 0;
       for (const w of workers) w.fail(terminated);
       stopAll();
     },

@@ -3,11 +3,14 @@
 //   { id, op: 'init', module, variant, options } -> { id, ok: true, result: { variant } }
 //       module: the WebAssembly.Module compiled by the main thread (so the worker never fetches
 //       or embeds the .wasm and works wherever the main thread could load it); must come first.
-//   { id, op: 'decode', input, options }         -> { id, ok: true, result: PackedSegmentArrays }
+//   { id, op: 'decode', input, options, spares } -> { id, ok: true, result: PackedSegmentArrays }
 //       options: decoder.decode()'s ({ fields, rigs, partial }; omitted = defaults)
+//       spares: optional ArrayBuffers of earlier replies that the caller released (transferred);
+//       the worker keeps a few (spare-buffers.js) and writes later replies into them.
 //       result: the segment's SegmentArrays in the flat form of packed.js (its one buffer, which
 //       is transferred, plus a table of numbers and a list of strings); pool.js unpacks it.
-//       Nothing stays allocated in the worker after a reply and no float is copied on the way back.
+//       Nothing but those spares stays allocated in the worker after a reply and no float is
+//       copied on the way back.
 //   any failure                                  -> { id, ok: false, error: { name, code, path, detail, message } }
 import { createDecoderFromModule } from './core.js';
 import { packSegmentArrays } from './packed.js';
@@ -35,7 +38,9 @@ export function serve(post) {
     }
     if (message.op === 'decode') {
       if (!decoderPromise) throw new Error('rigstream worker: send init before decode');
-      const segment = (await decoderPromise).decode(message.input, message.options);
+      const decoder = await decoderPromise;
+      if (Array.isArray(message.spares)) for (const buffer of message.spares) decoder.release(buffer);
+      const segment = decoder.decode(message.input, message.options);
       try {
         const result = packSegmentArrays(segment.toArrays());
         return { result, transfer: [result.buffer] };

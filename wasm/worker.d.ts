@@ -4,7 +4,7 @@ import type { DecodeOptions, DecoderOptions, RigError, SegmentInput, WasmModule 
 
 export type WorkerRequest =
   | { id: number; op: 'init'; module: WasmModule; variant: 'simd' | 'scalar'; options?: Pick<DecoderOptions, 'limits' | 'strictVersion'> }
-  | { id: number; op: 'decode'; input: SegmentInput; options?: DecodeOptions };
+  | { id: number; op: 'decode'; input: SegmentInput; options?: DecodeOptions; spares?: ArrayBuffer[] };
 
 /**
  * A decode's result on the wire: the SegmentArrays of the segment as its one buffer (transferred)

@@ -48,6 +48,7 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
     const firstCode: RigErrorCode | undefined = errors[0]?.code;
     total += fields.length + (dashboard.rigs[0].has('boneRot') ? 1 : 0) + (firstCode?.length ?? 0);
     total += decoder.decodeMany([bytes], { rigs: ['p1'] }).length + (arrays.errors?.length ?? 0);
+    decoder.release(arrays);
     dashboard.free();
     segment.free();
     const freed: boolean = segment.freed;
@@ -86,6 +87,8 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   const fromWorker: SegmentArrays = await worker.decode(bytes.buffer as ArrayBuffer, { transfer: true });
   const locOnly: SegmentArrays = await worker.decode(text, { fields: ['loc'], rigs: ['p1'], partial: true });
   total += worker.size + worker.pending + fromWorker.rigs.length + (locOnly.rigs[0].fields?.length ?? 0);
+  worker.release(fromWorker);
+  worker.release(locOnly.buffer);
   worker.terminate();
   {
     using scoped = await inline.createDecoder({ wasmUrl: 'rigstream-simd.wasm' });
@@ -110,7 +113,7 @@ async function useThree(bytes: Uint8Array): Promise<number> {
   const loader = new RigLoader(undefined, { worker: false, limits });
   loader.setDecoder(await createWorkerDecoder({ workers: 2 }));
   let total = loader.maxSegmentBytes + (loader.limits.maxFrames ?? 0);
-  loader.load('a.json', (s) => { total += s.rigs.length; }, (p: ProgressEvent) => { total += p.loaded; });
+  loader.load('a.json', (s) => { total += s.rigs.length; loader.release(s); }, (p: ProgressEvent) => { total += p.loaded; });
   try {
     const segment: PlainSegment = await loader.parseAsync(bytes);
     total += segment.rigs[0].boneRot.length;
