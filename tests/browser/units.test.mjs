@@ -6,7 +6,7 @@ import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
 import { parseManifest, ManifestError, MAX_MANIFEST_SEGMENTS, liveControl, RigLoader, SegmentTimeline } from '../../web/three/index.js';
-import { slerpQuat, normalizeQuat } from 'rigstream';
+import { slerpQuat, normalizeQuat, createDecoder } from 'rigstream';
 import { tempDir, encodeSegment, rawSegment, humanoidRig, writeManifest, startServer } from './support.mjs';
 
 test('manifest: valid entries resolved against the manifest URL and sorted', () => {
@@ -103,6 +103,38 @@ test('timeline: prefetches ahead, keeps the cache bounded, reports a missing seg
   assert.ok(timeline.bufferedRanges().some(([a, b]) => a <= 115 && b >= 119));
   timeline.close();
   loader.dispose();
+});
+
+test('timeline: evicted segments go back to the decoder, detached; later segments in their buffers are exact', async () => {
+  const decoder = await createDecoder();
+  const reference = await createDecoder();
+  const released = [];
+  const spy = {
+    decode: (bytes, options) => decoder.decode(bytes, options),
+    release: (arrays) => { released.push(arrays); decoder.release(arrays); },
+  };
+  const loader = new RigLoader(undefined, { decoder: spy });
+  const timeline = new SegmentTimeline(loader, { maxCachedSegments: 3, aheadSeconds: 1, behindSeconds: 0 });
+  await timeline.open(`${srv.base}/examples/data/s/manifest.json`);
+  const expected = (f) => reference.decodeEach([fs.readFileSync(path.join(srv.dataDir, 's', `seg-${Math.floor(f / 10)}.json`))],
+    (segment) => Array.from(segment.rigs[0].boneRot.subarray((f % 10) * 80, (f % 10) * 80 + 80)))[0];
+  for (let f = 0; f < 120; f += 3) {
+    await timeline.ensure(f);
+    const hit = timeline.lookup('A', f);
+    if (f >= 50 && f <= 59) continue;  // the missing segment
+    assert.deepEqual(Array.from(hit.rig.boneRot.subarray(hit.index * 80, hit.index * 80 + 80)), expected(f), `frame ${f}`);
+  }
+  await new Promise((resolve) => setTimeout(resolve, 0));  // the loader releases once its decoder promise settles
+  assert.ok(released.length >= 6, `${released.length} segments released`);
+  for (const arrays of released) assert.equal(arrays.rigs[0].boneRot.length, 0, 'a released segment is detached');
+  const cached = timeline.entries.filter((e) => e.segment).map((e) => e.segment);
+  assert.ok(cached.every((segment) => segment.rigs[0].boneRot.length === 20 * 4 * 10), 'cached segments are intact');
+  timeline.close();
+  await new Promise((resolve) => setTimeout(resolve, 0));
+  for (const segment of cached) assert.equal(segment.rigs[0].boneRot.length, 0, 'close() releases the cached segments');
+  loader.dispose();
+  decoder.destroy();
+  reference.destroy();
 });
 
 test('timeline (live): a segment listed before it is uploaded is retried, not reported missing', async () => {

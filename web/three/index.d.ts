@@ -33,7 +33,8 @@ export class RigLoadError extends Error {
 }
 
 /** Anything RigLoader can decode with: rigstream's createDecoder() or createWorkerDecoder(). */
-export type RigDecoder = Pick<Decoder, 'decode'> | Pick<WorkerDecoder, 'decode'>;
+export type RigDecoder = (Pick<Decoder, 'decode'> & Partial<Pick<Decoder, 'release'>>)
+  | (Pick<WorkerDecoder, 'decode'> & Partial<Pick<WorkerDecoder, 'release'>>);
 
 export interface RigLoaderOptions {
   /** Decode with this decoder (see setDecoder); the loader then creates none. */
@@ -71,6 +72,9 @@ export class RigLoader extends THREE.Loader<PlainSegment> {
   loadAsync(url: string, onProgress?: (event: ProgressEvent) => void, request?: SegmentRequest): Promise<PlainSegment>;
   parse(data: ArrayBuffer | Uint8Array | string, onLoad: (segment: PlainSegment) => void, onError?: (err: unknown) => void): void;
   parseAsync(data: ArrayBuffer | Uint8Array | string): Promise<PlainSegment>;
+  /** Hands a result back to the decoder (its release(), when it has one), whose later results
+   *  reuse the buffer; every view of `segment` is detached. SegmentTimeline calls it on eviction. */
+  release(segment: PlainSegment): void;
   /** Stops the decoder the loader created itself. */
   dispose(): void;
 }
@@ -150,7 +154,10 @@ export interface TimelineEntry {
 
 /** The segments of one source on the frame axis, with prefetch, a bounded cache and live following.
  *  Events: segmentloaded, segmenterror, rigerror (RigErrorDetail), manifesterror, progress,
- *  buffered, evicted, liveedge, ended, settled, restart ({reason, previousEndFrame}). */
+ *  buffered, evicted, liveedge, ended, settled, restart ({reason, previousEndFrame}).
+ *  A segment of 'segmentloaded' is the timeline's until it leaves the cache ('evicted', restart,
+ *  close()): then its arrays go back to the decoder (loader.release()) and are detached, so copy
+ *  what must outlive that. */
 export class SegmentTimeline extends EventTarget {
   constructor(loader: RigLoader, options?: TimelineOptions);
   readonly entries: TimelineEntry[];

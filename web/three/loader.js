@@ -97,6 +97,16 @@ export class RigLoader extends THREE.Loader {
     }
   }
 
+  /** Hands a result of parseAsync/loadAsync back to the decoder, whose later results reuse its
+   *  buffer (rigstream's decoder.release(); decoders without it ignore this): every view of
+   *  `arrays` is detached (length 0). SegmentTimeline calls it for each segment it evicts. */
+  release(arrays) {
+    if (!arrays || !this._decoder) return;
+    this._decoder.then((decoder) => {
+      if (typeof decoder.release === 'function') decoder.release(arrays);
+    }, () => {});
+  }
+
   /** Stops the decoder this loader created (workers terminate, pending decodes reject). */
   dispose() {
     this._releaseOwnDecoder();

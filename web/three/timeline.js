@@ -230,7 +230,7 @@ export class SegmentTimeline extends EventTarget {
   close() {
     this._closed = true;
     this._stopLive();
-    for (const e of this.entries) forgetSegment(e);
+    for (const e of this.entries) this._forgetSegment(e);
     this.dispatchEvent(new Event('settled'));
   }
 
@@ -273,7 +273,7 @@ export class SegmentTimeline extends EventTarget {
 
   _evict(entry) {
     entry.status = 'idle';
-    forgetSegment(entry);
+    this._forgetSegment(entry);
     this.dispatchEvent(new CustomEvent('evicted', { detail: { url: entry.url } }));
     this.dispatchEvent(new Event('buffered'));
   }
@@ -322,6 +322,16 @@ export class SegmentTimeline extends EventTarget {
   segmentSeconds() {
     const last = this.entries[this.entries.length - 1];
     return last ? (last.endFrame - last.startFrame + 1) / this.fps : 1;
+  }
+
+  // A segment leaves the cache: its arrays go back to the decoder, whose next results reuse the
+  // buffer (writing into memory already in use costs less than into new memory). A loader of
+  // one's own needs no release().
+  _forgetSegment(entry) {
+    if (entry.segment && typeof this.loader.release === 'function') this.loader.release(entry.segment);
+    entry.segment = null;
+    entry.rigs = new Map();
+    entry.rigList = [];
   }
 
   // False for an entry a restart has dropped while it was loading.
@@ -491,7 +501,7 @@ export class SegmentTimeline extends EventTarget {
   // may reuse the old names, which caches hold as immutable: from now on they are revalidated.
   _restart(m, reason) {
     const previousEndFrame = this._manifestEndFrame;
-    for (const e of this.entries) forgetSegment(e);
+    for (const e of this.entries) this._forgetSegment(e);
     this.entries = [];
     this._byUrl.clear();
     this._manifestEndFrame = null;
@@ -506,7 +516,10 @@ export class SegmentTimeline extends EventTarget {
     let drop = 0;
     while (this.entries.length - drop > MAX_LIVE_ENTRIES && this.entries[drop].endFrame < from) drop++;
     if (!drop) return;
-    for (const e of this.entries.splice(0, drop)) this._byUrl.delete(e.url);
+    for (const e of this.entries.splice(0, drop)) {
+      this._byUrl.delete(e.url);
+      this._forgetSegment(e);
+    }
   }
 }
 
@@ -519,11 +532,6 @@ function distance(entry, frame) {
 }
 
 // A decoded entry's segment and rig index dropped (evicted, closed, restarted).
-function forgetSegment(entry) {
-  entry.segment = null;
-  entry.rigs = new Map();
-  entry.rigList = [];
-}
 
 // Rig `id` of a ready entry when it has data at `frame`, else null.
 function readyRigAt(entry, id, frame) {
