@@ -3,13 +3,17 @@
 // wall time, values/s, speed-up over the main thread, and the CPU time of the whole process.
 //
 // Usage: node bench/pool-decode.mjs [--minutes 90] [--workers 1,2,4] [--in-flight K] [--cli build/rigstream]
-//                                    [--dir DIR] [--simd | --scalar] [--echo]
+//                                    [--dir DIR] [--simd | --scalar] [--echo] [--no-release]
 // The match is made by `rigstream simulate` (22 players and a ball, 30 fps, 1 s segments, fixed
 // accuracy 1e-4) into a temporary folder that is removed afterwards (--dir DIR reuses or keeps
 // one). The pool gets at most K decodes in flight per worker (default 4), enough to keep every
 // worker busy while the main thread reads the next files; inputs are transferred, not copied.
 // --echo adds rows for pools of bench/pool-echo-worker.mjs, which answer every decode with a
 // copy of one decoded segment without decoding: the fixed cost of a round trip.
+// Every decoder runs twice, once keeping each result until the collector frees it, once handing
+// it back with release() as soon as its values are counted (so later copies reuse its buffer);
+// --no-release leaves out the second. Each is compared with the main thread used the same way.
+// Before the timed rows, every decoder (and every pool) decodes the first 60 segments untimed.
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import { cpus, tmpdir } from 'node:os';
@@ -27,8 +31,10 @@ const inFlightPerWorker = Number(option('--in-flight', '4'));
 const cli = resolve(option('--cli', join(root, 'build/rigstream')));
 const simd = !args.includes('--scalar');
 const echo = args.includes('--echo');
+const releaseModes = args.includes('--no-release') ? [false] : [false, true];
+const WARM_SEGMENTS = 60;
 if (!(minutes > 0) || workerCounts.some((n) => !(n >= 1 && n <= 64)) || !(inFlightPerWorker >= 1)) {
-  console.error('usage: node bench/pool-decode.mjs [--minutes M] [--workers 1,2,4] [--in-flight K] [--cli PATH] [--dir DIR] [--scalar] [--echo]');
+  console.error('usage: node bench/pool-decode.mjs [--minutes M] [--workers 1,2,4] [--in-flight K] [--cli PATH] [--dir DIR] [--scalar] [--echo] [--no-release]');
   process.exit(2);
 }
 
@@ -50,8 +56,9 @@ const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
   sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
 
 // Main thread: the same work a worker does (decode, toArrays(), free), plus the file reads.
-async function mainThread(files) {
+async function mainThread(files, release) {
   const decoder = await createDecoder({ simd });
+  for (const file of files.slice(0, WARM_SEGMENTS)) decoder.decodeEach([readFileSync(file)], (segment) => segment.toArrays());
   let values = 0, bytes = 0;
   const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
   const t0 = performance.now();
@@ -59,8 +66,10 @@ async function mainThread(files) {
     const input = readFileSync(file);
     bytes += input.length;
     const segment = decoder.decode(input);
-    values += valueCount(segment.toArrays());
+    const arrays = segment.toArrays();
+    values += valueCount(arrays);
     segment.free();
+    if (release) decoder.release(arrays);
   }
   const seconds = (performance.now() - t0) / 1000;
   const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0, faults = minorFaults() - faults0;
@@ -98,9 +107,12 @@ function minorFaults() {
 
 // Pool: files read on the main thread and handed over (transferred) as they are read, with at
 // most `workers * inFlightPerWorker` decodes waiting; results counted as they arrive.
-async function pool(files, workers, workerUrl) {
+async function pool(files, workers, workerUrl, release) {
   const decoder = await createWorkerDecoder({ workers, simd, workerUrl });
   const limit = workers * inFlightPerWorker;
+  for (let at = 0; at < WARM_SEGMENTS; at += limit) {
+    await Promise.all(files.slice(at, Math.min(WARM_SEGMENTS, at + limit)).map((file) => decoder.decode(readFileSync(file))));
+  }
   let values = 0, bytes = 0, next = 0;
   const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
   const t0 = performance.now();
@@ -114,6 +126,7 @@ async function pool(files, workers, workerUrl) {
         inFlight++;
         decoder.decode(buffer, { transfer: true }).then((arrays) => {
           values += valueCount(arrays);
+          if (release) decoder.release(arrays);
           inFlight--;
           if (next < files.length) submit();
           else if (inFlight === 0) done();
@@ -133,22 +146,28 @@ try {
   const files = segmentFiles();
   console.log(`match: ${minutes} min, ${files.length} segments of 1 s, 23 rigs; ${cpus().length} cores; ` +
     `${simd ? 'SIMD' : 'scalar'} module; Node ${process.version}`);
-  // One untimed pass warms the page cache and the engine's compiled code alike for all rows.
-  await mainThread(files.slice(0, Math.min(files.length, 60)));
-  // The main thread runs first and last: on a shared machine the better of the two is the base.
-  const first = await mainThread(files);
-  const rows = [{ label: 'main thread, createDecoder()', ...first }];
-  for (const n of workerCounts) rows.push({ label: `createWorkerDecoder({ workers: ${n} })`, ...(await pool(files, n)) });
-  const echoUrl = new URL('./pool-echo-worker.mjs', import.meta.url);
-  if (echo) for (const n of workerCounts) rows.push({ label: `echo workers: ${n} (no decode)`, echo: true, ...(await pool(files, n, echoUrl)) });
-  const last = await mainThread(files);
-  rows.push({ label: 'main thread again', ...last });
-  const base = first.seconds <= last.seconds ? first : last;
+  // One untimed pass warms the page cache.
+  await mainThread(files.slice(0, WARM_SEGMENTS), false);
+  const rows = [];
+  for (const release of releaseModes) {
+    const how = release ? ', results released' : '';
+    // The main thread runs first and last: on a shared machine the better of the two is the base.
+    const first = { label: `main thread, createDecoder()${how}`, release, ...(await mainThread(files, release)) };
+    const group = [first];
+    for (const n of workerCounts) group.push({ label: `createWorkerDecoder({ workers: ${n} })${how}`, release, ...(await pool(files, n, undefined, release)) });
+    const echoUrl = new URL('./pool-echo-worker.mjs', import.meta.url);
+    if (echo && !release) for (const n of workerCounts) group.push({ label: `echo workers: ${n} (no decode)`, echo: true, ...(await pool(files, n, echoUrl, false)) });
+    const last = { label: `main thread again${how}`, release, ...(await mainThread(files, release)) };
+    group.push(last);
+    const base = first.seconds <= last.seconds ? first : last;
+    for (const row of group) rows.push({ ...row, base });
+  }
   // Wall time depends on how much of the cores the process gets (the machine is shared); CPU
   // time does not: CPU / main shows what the pool adds (copies, messages, idle spinning).
-  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run | CPU s | CPU / main CPU | main thread CPU s | page faults / segment |');
+  console.log('\n| decoder | wall s | JSON MB/s | values/s | speed-up vs the faster main-thread run of its kind | CPU s | CPU / main CPU | main thread CPU s | page faults / segment |');
   console.log('|---|---:|---:|---:|---:|---:|---:|---:|---:|');
   for (const r of rows) {
+    const { base } = r;
     // An echo worker answers with copies of one segment: its value count is not the match's.
     if (!r.echo && r.values !== base.values) throw new Error(`${r.label} decoded ${r.values} values, the main thread ${base.values}`);
     console.log(`| ${r.label} | ${r.seconds.toFixed(2)} | ${(r.bytes / r.seconds / 1e6).toFixed(1)} | ` +
