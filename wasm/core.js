@@ -12,7 +12,7 @@
 
 import { instantiate } from './runtime.js';
 import { sampleRig } from './sample.js';
-import { SpareBuffers, reclaimBuffer } from './spare-buffers.js';
+import { SpareBuffers, releasedBuffer, detachBuffer, copyIntoSpare } from './spare-buffers.js';
 import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, RIG_TABLE, HUMANOID_JOINT_COUNT, METRICS_OPTIONS, RIG_FIGURES, TEAM_FIGURES, RIG_FIGURE_ROW, TEAM_FIGURE_ROW } from './constants.js';
 
 const STRING_ID = RIG_STRINGS.id, STRING_TYPE = RIG_STRINGS.type, STRING_NAME = RIG_STRINGS.name;
@@ -654,12 +654,16 @@ class Segment {
    * new one, or one handed back with decoder.release(), which may be longer than the views.
    */
   toArrays() {
+    return this.#copy(true);
+  }
+
+  // toArrays(), into a released buffer when `reuse` and one fits.
+  #copy(reuse) {
     const state = this.#state;
     if (!state.alive) throw new SegmentFreedError('toArrays() on a freed segment');
     const source = new Float32Array(state.memory.buffer, state.arena, state.arenaCount);
-    const spare = this.#core.spares.take(source.byteLength);
-    const arena = spare ? new Float32Array(spare, 0, source.length) : source.slice();
-    if (spare) arena.set(source);
+    const spare = reuse ? this.#core.spares.take(source.byteLength) : null;
+    const arena = spare ? copyIntoSpare(spare, source) : source.slice();
     const rigs = this.rigs.map((rig) => {
       const part = (view) => arena.subarray((view.byteOffset - state.arena) / 4, (view.byteOffset - state.arena) / 4 + view.length);
       return {
@@ -675,7 +679,7 @@ class Segment {
   }
 
   toJSON() {
-    const arrays = this.toArrays();
+    const arrays = this.#copy(false);  // a copy nobody can release: no spare for it
     delete arrays.buffer;
     return arrays;
   }
@@ -830,6 +834,9 @@ class Decoder {
   /** Segments decoded and not yet freed. */
   get liveSegments() { return this.#live().live.size; }
 
+  /** Buffers handed back with release() and kept for the next toArrays() (at most 4). */
+  get spareBuffers() { return this.#live().spares.count; }
+
   /** Bytes the C heap has allocated (malloc'ed and not freed): flat across decode/free cycles. */
   heapUsed() { return this.#live().x.rs_heap_used(); }
 
@@ -857,12 +864,12 @@ class Decoder {
   /**
    * Hands the buffer of a SegmentArrays (from toArrays(), or its ArrayBuffer) back, so that a
    * later toArrays() writes into it instead of new memory. Every view of the copy is detached
-   * (length 0) at once; an empty or already detached buffer is ignored, and so is everything
-   * after destroy(). At most SPARE_BUFFER_LIMIT (4) are kept.
+   * (length 0) at once; an empty or already detached buffer is ignored, and after destroy()
+   * nothing is taken (the copy stays usable). At most SPARE_BUFFER_LIMIT (4) are kept.
    */
   release(arrays) {
-    const buffer = reclaimBuffer(arrays, 'decoder.release()');
-    if (buffer && this.#core) this.#core.spares.put(buffer);
+    const buffer = releasedBuffer(arrays, 'decoder.release()');
+    if (buffer && this.#core) this.#core.spares.put(detachBuffer(buffer, 'decoder.release()'));
   }
 
   /** Decodes each input, calls fn(segment, index), frees the segment when fn returns or throws. */

@@ -166,7 +166,7 @@ export interface SegmentArrays {
   /** Rigs a partial decode left out (empty after a strict decode; always set by this package). */
   readonly errors?: RigError[];
   /** The one buffer all rig arrays view (transfer it to move the whole copy); may be longer than
-   *  the views when it is a buffer handed back with release(). */
+   *  the views (zeroed past them) when it is a buffer handed back with release(). */
   readonly buffer: ArrayBuffer;
 }
 
@@ -372,6 +372,8 @@ export interface Decoder {
   readonly limits: Required<DecoderLimits>;
   /** Bytes allocated in the C heap (flat across decode/free cycles). */
   heapUsed(): number;
+  /** Buffers handed back with release() and kept for the next toArrays() (at most 4). */
+  readonly spareBuffers: number;
   /** Throws RigDecodeError for bad input; the decoder stays usable. */
   decode(input: SegmentInput, options?: DecodeOptions): Segment;
   /** Decodes each input and calls fn; each segment is freed when fn returns or throws. */
@@ -380,7 +382,8 @@ export interface Decoder {
   decodeMany(inputs: Iterable<SegmentInput>, options?: DecodeOptions): SegmentArrays[];
   /** Hands a copy's buffer (or the copy) back: later toArrays() write into it instead of new
    *  memory (at most 4 are kept). Every view of it is detached (length 0) at once; an empty or
-   *  detached buffer is ignored, as is everything after destroy(). Throws a TypeError otherwise. */
+   *  detached buffer is ignored, and after destroy() nothing is taken. Throws a TypeError for
+   *  anything else and for a buffer that cannot be detached (WebAssembly memory, a Buffer pool). */
   release(arrays: SegmentArrays | ArrayBuffer): void;
   /** Yields segments; each is freed when the next one is requested or the loop ends. */
   stream(inputs: AsyncIterable<SegmentInput> | Iterable<SegmentInput>, options?: DecodeOptions): AsyncGenerator<Segment, void, undefined>;
@@ -409,7 +412,8 @@ export interface WorkerDecoder {
   decode(input: SegmentInput, options?: DecodeOptions & { transfer?: boolean }): Promise<SegmentArrays>;
   /** Hands a result's buffer (or the result) back: later results are written into it instead of
    *  new memory. Every view of it is detached (length 0) at once; an empty or detached buffer is
-   *  ignored, as is everything after terminate(). Throws a TypeError for anything else. */
+   *  ignored, and after terminate() nothing is taken. Throws a TypeError for anything else and
+   *  for a buffer that cannot be detached. */
   release(arrays: SegmentArrays | ArrayBuffer): void;
   /** Stops the workers; pending and later decodes reject with SegmentFreedError. */
   terminate(): void;

@@ -3,7 +3,7 @@
 // least input bytes pending, and its result comes back as one transferred ArrayBuffer (packed.js).
 import { RigDecodeError, SegmentFreedError } from './core.js';
 import { unpackSegmentArrays } from './packed.js';
-import { SPARE_BUFFER_LIMIT, reclaimBuffer } from './spare-buffers.js';
+import { SPARE_BUFFER_LIMIT, releasedBuffer, detachBuffer } from './spare-buffers.js';
 
 // Released buffers ride along with the next decode requests, a few per request (more than one,
 // so that workers catch up after a burst of releases).
@@ -146,14 +146,15 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
     /**
      * Hands the buffer of a decode's SegmentArrays (or that ArrayBuffer) back to the workers, which
      * write later results into it instead of new memory. Every view of the copy is detached
-     * (length 0) at once; an empty or detached buffer is ignored, and so is everything after
-     * terminate(). At most SPARE_BUFFER_LIMIT per worker wait here for a decode to carry them.
+     * (length 0) at once; an empty or detached buffer is ignored, and after terminate() nothing
+     * is taken (the copy stays usable). At most SPARE_BUFFER_LIMIT per worker wait here for a
+     * decode to carry them.
      */
     release(arrays) {
-      const buffer = reclaimBuffer(arrays, 'pool.release()');
+      const buffer = releasedBuffer(arrays, 'pool.release()');
       if (!buffer || terminated) return;
       if (released.length >= SPARE_BUFFER_LIMIT * size) released.shift();
-      released.push(buffer);
+      released.push(detachBuffer(buffer, 'pool.release()'));
     },
     /** Stops every worker; pending and later decodes reject with SegmentFreedError. */
     terminate() {

@@ -13,16 +13,21 @@ const MAX_SLACK = 4;
 export class SpareBuffers {
   #buffers = [];
 
-  /** Keeps `buffer` (detached from every view of the caller's: see reclaimBuffer). */
+  /** Keeps `buffer` (detached from every view of the caller's: see detachBuffer). */
   put(buffer) {
     if (this.#buffers.length >= SPARE_BUFFER_LIMIT) this.#buffers.shift();
     this.#buffers.push(buffer);
   }
 
-  /** A kept buffer of at least `bytes` bytes (and not much more), taken out; null when none fits. */
+  /** The smallest kept buffer of at least `bytes` bytes (and not much more), taken out; null
+   *  when none fits. */
   take(bytes) {
-    const index = this.#buffers.findIndex((buffer) => buffer.byteLength >= bytes && buffer.byteLength <= bytes * MAX_SLACK);
-    return index < 0 ? null : this.#buffers.splice(index, 1)[0];
+    let best = -1;
+    this.#buffers.forEach((buffer, index) => {
+      if (buffer.byteLength >= bytes && buffer.byteLength <= bytes * MAX_SLACK &&
+          (best < 0 || buffer.byteLength < this.#buffers[best].byteLength)) best = index;
+    });
+    return best < 0 ? null : this.#buffers.splice(best, 1)[0];
   }
 
   /** Buffers kept now. */
@@ -32,17 +37,38 @@ export class SpareBuffers {
 }
 
 /**
- * The memory of `arrays.buffer` (a SegmentArrays), or of `arrays` when it is an ArrayBuffer, moved
- * into a new ArrayBuffer that only the caller of this function holds: every view the owner kept is
- * detached (length 0), so a released copy can never show the data of a later segment. Null when
- * there is nothing to reuse (an empty or already detached buffer). Throws a TypeError naming
- * `who` for anything else.
+ * The ArrayBuffer of `arrays` (a SegmentArrays: an object with `rigs` and an ArrayBuffer `buffer`),
+ * or `arrays` itself when it is an ArrayBuffer; null for an empty or already detached one. Throws
+ * a TypeError naming `who` for anything else.
  */
-export function reclaimBuffer(arrays, who) {
-  const buffer = arrays instanceof ArrayBuffer ? arrays : arrays && arrays.buffer;
-  if (!(buffer instanceof ArrayBuffer)) {
+export function releasedBuffer(arrays, who) {
+  const buffer = arrays instanceof ArrayBuffer ? arrays
+    : arrays && Array.isArray(arrays.rigs) && arrays.buffer instanceof ArrayBuffer ? arrays.buffer : null;
+  if (!buffer) {
     throw new TypeError(`rigstream: ${who} takes a SegmentArrays (from segment.toArrays() or a worker decode) or its ArrayBuffer`);
   }
-  if (buffer.byteLength === 0) return null;
-  return structuredClone(buffer, { transfer: [buffer] });
+  return buffer.byteLength === 0 ? null : buffer;
+}
+
+/**
+ * Moves the memory of `buffer` into a new ArrayBuffer that only the caller holds: every view of
+ * the old one is detached (length 0), so a released copy can never show a later segment's data.
+ * Throws a TypeError naming `who` for a buffer that cannot be detached (a WebAssembly memory, a
+ * pooled Node.js Buffer), which the engine would copy instead.
+ */
+export function detachBuffer(buffer, who) {
+  const moved = structuredClone(buffer, { transfer: [buffer] });
+  if (buffer.byteLength !== 0) {
+    throw new TypeError(`rigstream: ${who} got a buffer that cannot be detached (WebAssembly memory or a shared pool); release copies from toArrays() or a worker decode only`);
+  }
+  return moved;
+}
+
+/** A view of the first `count` floats of `spare` holding `source`; the bytes after it are zeroed,
+ *  so a reused buffer carries nothing of the segment it held before. */
+export function copyIntoSpare(spare, source) {
+  const floats = new Float32Array(spare, 0, source.length);
+  floats.set(source);
+  new Uint8Array(spare, source.byteLength).fill(0);
+  return floats;
 }

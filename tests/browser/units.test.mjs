@@ -5,7 +5,7 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
-import { parseManifest, ManifestError, MAX_MANIFEST_SEGMENTS, liveControl, RigLoader, SegmentTimeline } from '../../web/three/index.js';
+import { parseManifest, ManifestError, MAX_MANIFEST_SEGMENTS, liveControl, RigLoader, SegmentTimeline, toAnimationClip } from '../../web/three/index.js';
 import { slerpQuat, normalizeQuat, createDecoder } from 'rigstream';
 import { tempDir, encodeSegment, rawSegment, humanoidRig, writeManifest, startServer } from './support.mjs';
 
@@ -105,7 +105,14 @@ test('timeline: prefetches ahead, keeps the cache bounded, reports a missing seg
   loader.dispose();
 });
 
-test('timeline: evicted segments go back to the decoder, detached; later segments in their buffers are exact', async () => {
+test('timeline: evicted segments go back to the decoder, detached; later segments reuse their buffers, values exact', async () => {
+  // Segments of two rigs and of one in turn, so that released buffers of two sizes wait together.
+  const dir = path.join(srv.dataDir, 'sizes');
+  fs.mkdirSync(dir);
+  const rigsOf = (i) => (i % 2 ? ['A'] : ['A', 'B']).map((id) => humanoidRig(id, i * 10, i * 10 + 9));
+  for (let i = 0; i < 12; i++) encodeSegment(rawSegment(i * 10, i * 10 + 9, rigsOf(i)), path.join(dir, `seg-${i}.json`));
+  writeManifest(path.join(dir, 'manifest.json'), { version: 1, type: 'recorded', fps: 30, endList: true,
+    segments: Array.from({ length: 12 }, (_, i) => ({ uri: `seg-${i}.json`, startFrame: i * 10, endFrame: i * 10 + 9 })) });
   const decoder = await createDecoder();
   const reference = await createDecoder();
   const released = [];
@@ -113,26 +120,42 @@ test('timeline: evicted segments go back to the decoder, detached; later segment
     decode: (bytes, options) => decoder.decode(bytes, options),
     release: (arrays) => { released.push(arrays); decoder.release(arrays); },
   };
-  const loader = new RigLoader(undefined, { decoder: spy });
-  const timeline = new SegmentTimeline(loader, { maxCachedSegments: 3, aheadSeconds: 1, behindSeconds: 0 });
-  await timeline.open(`${srv.base}/examples/data/s/manifest.json`);
-  const expected = (f) => reference.decodeEach([fs.readFileSync(path.join(srv.dataDir, 's', `seg-${Math.floor(f / 10)}.json`))],
-    (segment) => Array.from(segment.rigs[0].boneRot.subarray((f % 10) * 80, (f % 10) * 80 + 80)))[0];
-  for (let f = 0; f < 120; f += 3) {
-    await timeline.ensure(f);
-    const hit = timeline.lookup('A', f);
-    if (f >= 50 && f <= 59) continue;  // the missing segment
-    assert.deepEqual(Array.from(hit.rig.boneRot.subarray(hit.index * 80, hit.index * 80 + 80)), expected(f), `frame ${f}`);
-  }
-  await new Promise((resolve) => setTimeout(resolve, 0));  // the loader releases once its decoder promise settles
+  const walk = async (options) => {
+    const loader = new RigLoader(undefined, { decoder: spy });
+    const timeline = new SegmentTimeline(loader, { maxCachedSegments: 3, aheadSeconds: 1, behindSeconds: 0, ...options });
+    const loaded = [];
+    const floatsOf = (segment) => segment.rigs.reduce((n, r) => n + r.loc.length + r.boneRot.length + r.boneOff.length + r.boneLen.length, 0);
+    timeline.addEventListener('segmentloaded', (e) => loaded.push({ floats: floatsOf(e.detail.segment), bytes: e.detail.segment.buffer.byteLength }));
+    await timeline.open(`${srv.base}/examples/data/sizes/manifest.json`);
+    const expected = (f) => reference.decodeEach([fs.readFileSync(path.join(dir, `seg-${Math.floor(f / 10)}.json`))],
+      (segment) => Array.from(segment.rigs[0].boneRot.subarray((f % 10) * 80, (f % 10) * 80 + 80)))[0];
+    for (let f = 0; f < 120; f += 3) {
+      await timeline.ensure(f);
+      const hit = timeline.lookup('A', f);
+      assert.deepEqual(Array.from(hit.rig.boneRot.subarray(hit.index * 80, hit.index * 80 + 80)), expected(f), `frame ${f}`);
+    }
+    await new Promise((resolve) => setTimeout(resolve, 0));  // the loader releases once its decoder promise settles
+    const cached = timeline.entries.filter((e) => e.segment).map((e) => e.segment);
+    return { timeline, loader, loaded, cached };
+  };
+
+  const { timeline, loader, loaded, cached } = await walk({});
   assert.ok(released.length >= 6, `${released.length} segments released`);
   for (const arrays of released) assert.equal(arrays.rigs[0].boneRot.length, 0, 'a released segment is detached');
-  const cached = timeline.entries.filter((e) => e.segment).map((e) => e.segment);
+  assert.ok(loaded.every((l) => l.bytes === l.floats * 4), 'every copy got a buffer of its own size (the best fit)');
+  assert.ok(decoder.spareBuffers < Math.min(4, released.length), `${decoder.spareBuffers} of ${released.length} released buffers still unused: later copies took the others`);
   assert.ok(cached.every((segment) => segment.rigs[0].boneRot.length === 20 * 4 * 10), 'cached segments are intact');
+  assert.throws(() => toAnimationClip(released[0], 'A'), /toAnimationClip: rig "A" .*released or evicted/, 'a detached segment is refused, not turned into NaN');
   timeline.close();
   await new Promise((resolve) => setTimeout(resolve, 0));
   for (const segment of cached) assert.equal(segment.rigs[0].boneRot.length, 0, 'close() releases the cached segments');
   loader.dispose();
+
+  released.length = 0;
+  const kept = await walk({ releaseSegments: false });
+  assert.equal(released.length, 0, 'releaseSegments: false hands nothing back');
+  kept.timeline.close();
+  kept.loader.dispose();
   decoder.destroy();
   reference.destroy();
 });

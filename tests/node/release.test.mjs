@@ -53,9 +53,12 @@ test('decoder.release(): views detach, the next toArrays() reuses the buffer, va
     decoder.release(first);
     assertDetached(first, 'released copy');
 
+    // toJSON() makes a copy nobody can release: it leaves the spare for toArrays().
+    decoder.decodeEach([smaller.json], (s) => JSON.stringify(s));
     const reused = decoder.decodeEach([smaller.json], (s) => s.toArrays())[0];
     assert.equal(reused.buffer.byteLength, bigBytes, 'the smaller copy was written into the released buffer');
     assertLibzfpValues(reused, smaller.expected, 'copy in a reused buffer');
+    assert.ok(new Uint8Array(reused.buffer, smaller.floats * 4).every((byte) => byte === 0), 'nothing of the big segment is left past the views');
     decoder.release(reused);
 
     const fresh = decoder.decodeEach([tiny.json], (s) => s.toArrays())[0];
@@ -76,17 +79,28 @@ test('decoder.release(): views detach, the next toArrays() reuses the buffer, va
 
     decoder.release(first);             // already detached: ignored
     assert.throws(() => decoder.release({ buffer: new Float32Array(4) }), /decoder\.release\(\) takes a SegmentArrays/);
+    assert.throws(() => decoder.release(new Uint8Array(8)), /takes a SegmentArrays/, 'a view is not a copy');
     assert.throws(() => decoder.release(null), TypeError);
-    assert.throws(() => decoder.release({ buffer: new SharedArrayBuffer(16) }), TypeError);
+    assert.throws(() => decoder.release({ rigs: [], buffer: new SharedArrayBuffer(16) }), TypeError);
+    const live = decoder.decode(big.json);
+    assert.throws(() => decoder.release({ rigs: [], buffer: live.rigs[0].loc.buffer }), /cannot be detached/, 'WASM memory is refused');
+    assert.ok(live.rigs[0].loc.length > 0, 'and left as it was');
+    live.free();
+    const pooled = Buffer.from('shared pool');
+    if (pooled.buffer.byteLength > pooled.length) {  // Node's shared pool buffer: not detachable
+      assert.throws(() => decoder.release(pooled.buffer), /cannot be detached/);
+    }
   } finally {
     decoder.destroy();
   }
-  decoder.release(new ArrayBuffer(64));  // after destroy(): ignored, like free()
+  const kept = new ArrayBuffer(64);
+  decoder.release(kept);                // after destroy(): nothing is taken
+  assert.equal(kept.byteLength, 64, 'a release after destroy() leaves the buffer attached');
 });
 
 test('pool.release(): released buffers travel to the worker, which writes later results into them', async () => {
   const decoder = await createDecoder();
-  const { big, smaller } = bigAndSmaller(decoder);
+  const { big, smaller, tiny } = bigAndSmaller(decoder);
   decoder.destroy();
   const pool = await createWorkerDecoder({ workers: 1 });
   try {
@@ -98,6 +112,11 @@ test('pool.release(): released buffers travel to the worker, which writes later 
     const reused = await pool.decode(smaller.json);
     assert.equal(reused.buffer.byteLength, bigBytes, 'the reply came back in the released buffer');
     assertLibzfpValues(reused, smaller.expected, 'reply in a reused buffer');
+    assert.ok(new Uint8Array(reused.buffer, smaller.floats * 4).every((byte) => byte === 0), 'nothing of the big segment is left past the views');
+    pool.release(reused);
+    const fresh = await pool.decode(tiny.json);
+    assert.equal(fresh.buffer.byteLength, tiny.floats * 4, 'a buffer over 4x the reply is not used for it');
+    assertLibzfpValues(fresh, tiny.expected, 'tiny reply');
 
     // Bursts of concurrent decodes with every result released: all values exact.
     for (let round = 0; round < 3; round++) {
@@ -109,5 +128,7 @@ test('pool.release(): released buffers travel to the worker, which writes later 
   } finally {
     pool.terminate();
   }
-  pool.release(new ArrayBuffer(64));  // after terminate(): ignored
+  const kept = new ArrayBuffer(64);
+  pool.release(kept);                 // after terminate(): nothing is taken
+  assert.equal(kept.byteLength, 64, 'a release after terminate() leaves the buffer attached');
 });

@@ -49,6 +49,7 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
     total += fields.length + (dashboard.rigs[0].has('boneRot') ? 1 : 0) + (firstCode?.length ?? 0);
     total += decoder.decodeMany([bytes], { rigs: ['p1'] }).length + (arrays.errors?.length ?? 0);
     decoder.release(arrays);
+    total += decoder.spareBuffers;
     dashboard.free();
     segment.free();
     const freed: boolean = segment.freed;

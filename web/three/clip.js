@@ -36,6 +36,7 @@ function collectFrames(list, rigId, from, to) {
   for (const seg of list) {
     for (const rig of seg.rigs) {
       if (rig.id !== rigId) continue;
+      checkRigData(rig);
       for (let f = rig.startFrame; f <= rig.endFrame; f++) {
         if ((from !== undefined && f < from) || (to !== undefined && f > to) || byFrame.has(f)) continue;
         byFrame.set(f, { frame: f, rig, index: f - rig.startFrame });
@@ -43,6 +44,18 @@ function collectFrames(list, rigId, from, to) {
     }
   }
   return [...byFrame.values()].sort((a, b) => a.frame - b.frame);
+}
+
+// A rig whose arrays are shorter than its frames say (detached: a segment released to its
+// decoder, or evicted by a SegmentTimeline) would give NaN tracks; say so instead.
+function checkRigData(rig) {
+  const frames = rig.endFrame - rig.startFrame + 1;
+  const decoded = (field) => !rig.fields || rig.fields.includes(field);  // decode option `fields`
+  if ((decoded('loc') && rig.loc.length < frames * 3) || (decoded('boneRot') && rig.boneRot.length < frames * rig.numRot * 4)) {
+    throw new RangeError(`toAnimationClip: rig ${JSON.stringify(rig.id)} [${rig.startFrame}, ${rig.endFrame}] has ` +
+      `${rig.loc.length} loc and ${rig.boneRot.length} boneRot values for ${frames} frames: a released or evicted segment? ` +
+      'Keep a copy (toArrays()) of segments you convert later');
+  }
 }
 
 const q = new THREE.Quaternion();

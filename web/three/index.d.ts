@@ -72,8 +72,9 @@ export class RigLoader extends THREE.Loader<PlainSegment> {
   loadAsync(url: string, onProgress?: (event: ProgressEvent) => void, request?: SegmentRequest): Promise<PlainSegment>;
   parse(data: ArrayBuffer | Uint8Array | string, onLoad: (segment: PlainSegment) => void, onError?: (err: unknown) => void): void;
   parseAsync(data: ArrayBuffer | Uint8Array | string): Promise<PlainSegment>;
-  /** Hands a result back to the decoder (its release(), when it has one), whose later results
-   *  reuse the buffer; every view of `segment` is detached. SegmentTimeline calls it on eviction. */
+  /** Hands a result back to the decoder in use (its release(), when it has one), whose later
+   *  results reuse the buffer; every view of `segment` is detached a microtask later. Nothing
+   *  happens after dispose(). SegmentTimeline calls it for segments leaving its cache. */
   release(segment: PlainSegment): void;
   /** Stops the decoder the loader created itself. */
   dispose(): void;
@@ -126,6 +127,8 @@ export interface TimelineOptions {
   targetLatency?: number | null;
   pollSeconds?: number | null;
   push?: boolean;
+  /** hand segments leaving the cache back to the loader's decoder (default true; see SegmentTimeline) */
+  releaseSegments?: boolean;
 }
 
 /** A rig a partially decoded segment could not read (SegmentTimeline / RigPlayer 'rigerror'). */
@@ -155,9 +158,10 @@ export interface TimelineEntry {
 /** The segments of one source on the frame axis, with prefetch, a bounded cache and live following.
  *  Events: segmentloaded, segmenterror, rigerror (RigErrorDetail), manifesterror, progress,
  *  buffered, evicted, liveedge, ended, settled, restart ({reason, previousEndFrame}).
- *  A segment of 'segmentloaded' is the timeline's until it leaves the cache ('evicted', restart,
- *  close()): then its arrays go back to the decoder (loader.release()) and are detached, so copy
- *  what must outlive that. */
+ *  A segment of 'segmentloaded' is the timeline's until it leaves the cache ('evicted', a restart,
+ *  close(), or a long live session dropping entries far behind the playhead): then its arrays go
+ *  back to the decoder (loader.release()) and are detached, so copy what must outlive that, or
+ *  pass releaseSegments: false. */
 export class SegmentTimeline extends EventTarget {
   constructor(loader: RigLoader, options?: TimelineOptions);
   readonly entries: TimelineEntry[];

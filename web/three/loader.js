@@ -97,13 +97,20 @@ export class RigLoader extends THREE.Loader {
     }
   }
 
-  /** Hands a result of parseAsync/loadAsync back to the decoder, whose later results reuse its
-   *  buffer (rigstream's decoder.release(); decoders without it ignore this): every view of
-   *  `arrays` is detached (length 0). SegmentTimeline calls it for each segment it evicts. */
+  /** Hands a result of parseAsync/loadAsync back to the decoder in use, whose later results
+   *  reuse its buffer (rigstream's decoder.release()): once the decoder is ready (a microtask
+   *  later), every view of `arrays` is detached (length 0). Nothing happens with a decoder
+   *  without release(), after dispose(), or for what the decoder refuses (a warning then).
+   *  SegmentTimeline calls it for each segment that leaves its cache. */
   release(arrays) {
     if (!arrays || !this._decoder) return;
     this._decoder.then((decoder) => {
-      if (typeof decoder.release === 'function') decoder.release(arrays);
+      if (typeof decoder.release !== 'function') return;
+      try {
+        decoder.release(arrays);
+      } catch (err) {
+        console.warn(`RigLoader: release() ignored: ${err && err.message}`);
+      }
     }, () => {});
   }
 

@@ -21,7 +21,10 @@ export class SegmentTimeline extends EventTarget {
    * @param options {maxCachedSegments = 16, aheadSeconds = 4, behindSeconds = 1,
    *   concurrency = 2, liveRetries = 4 (at most; see retrySchedule), retrySeconds (live: total
    *   time a 404 segment is retried; default half the target latency), targetLatency (the
-   *   player's, overriding the manifest's), pollSeconds (live; default half a segment), push = true}
+   *   player's, overriding the manifest's), pollSeconds (live; default half a segment), push = true,
+   *   releaseSegments = true (segments leaving the cache go back to the loader's decoder, so
+   *   later copies reuse their memory; false: they are left to the collector, for callers that
+   *   keep segments from 'segmentloaded')}
    */
   constructor(loader, options = {}) {
     super();
@@ -36,6 +39,7 @@ export class SegmentTimeline extends EventTarget {
     this.maxOverlap = Math.min(MAX_OVERLAP, this.maxCachedSegments - 1);
     this.pollSeconds = options.pollSeconds ?? null;
     this.usePush = options.push !== false;
+    this.releaseSegments = options.releaseSegments !== false;
     this.entries = [];
     this.fps = 30;
     this.type = 'recorded';
@@ -285,7 +289,10 @@ export class SegmentTimeline extends EventTarget {
       const segment = await this.loader.loadAsync(entry.url, (event) => {
         this.dispatchEvent(new CustomEvent('progress', { detail: { url: entry.url, loaded: event.loaded, total: event.total } }));
       }, init);
-      if (this._closed || !this._isCurrent(entry)) return;
+      if (this._closed || !this._isCurrent(entry)) {  // closed or restarted meanwhile: never cached
+        this._releaseSegment(segment);
+        return;
+      }
       this._setReady(entry, segment);
     } catch (err) {
       if (this._closed || !this._isCurrent(entry)) return;
@@ -325,13 +332,17 @@ export class SegmentTimeline extends EventTarget {
   }
 
   // A segment leaves the cache: its arrays go back to the decoder, whose next results reuse the
-  // buffer (writing into memory already in use costs less than into new memory). A loader of
-  // one's own needs no release().
+  // buffer (writing into memory already in use costs less than into new memory).
   _forgetSegment(entry) {
-    if (entry.segment && typeof this.loader.release === 'function') this.loader.release(entry.segment);
+    this._releaseSegment(entry.segment);
     entry.segment = null;
     entry.rigs = new Map();
     entry.rigList = [];
+  }
+
+  // A loader of one's own needs no release(); with releaseSegments false nothing is handed back.
+  _releaseSegment(segment) {
+    if (segment && this.releaseSegments && typeof this.loader.release === 'function') this.loader.release(segment);
   }
 
   // False for an entry a restart has dropped while it was loading.
@@ -530,8 +541,6 @@ function distance(entry, frame) {
   if (frame > entry.endFrame) return 4 * (frame - entry.endFrame) + 1;
   return 0;
 }
-
-// A decoded entry's segment and rig index dropped (evicted, closed, restarted).
 
 // Rig `id` of a ready entry when it has data at `frame`, else null.
 function readyRigAt(entry, id, frame) {
