@@ -38,12 +38,11 @@ async function decodeAll({ urls, workerCounts, chunk, releaseModes }) {
   for (const release of releaseModes) {
     const how = release ? ', results released' : '';
     const page = { label: `page thread, createDecoder()${how}`, workers: 0, release, decoder: await createDecoder() };
-    page.base = page;
     decoders.push(page);
     for (const workers of workerCounts) {
-      decoders.push({ label: `createWorkerDecoder({ workers: ${workers} })${how}`, workers, release, base: page, decoder: await createWorkerDecoder({ workers }) });
+      decoders.push({ label: `createWorkerDecoder({ workers: ${workers} })${how}`, workers, release, decoder: await createWorkerDecoder({ workers }) });
     }
-    decoders.push({ label: `page thread again${how}`, workers: 0, release, base: page, decoder: page.decoder, again: true });
+    decoders.push({ ...page, label: `page thread again${how}` });
   }
   const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
     sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
@@ -85,12 +84,9 @@ async function decodeAll({ urls, workerCounts, chunk, releaseModes }) {
       d.busy += await window.pageThreadBusySeconds() - busy0;
     }
   }
-  for (const d of decoders) if (d.workers) d.decoder.terminate(); else if (!d.again) d.decoder.destroy();
+  for (const d of decoders) if (d.workers) d.decoder.terminate(); else d.decoder.destroy();  // destroy() is idempotent
   // The faster of a kind's two page-thread runs is the base of that kind's rows.
-  const baseOf = (d) => {
-    const again = decoders.find((e) => e.again && e.base === d.base);
-    return d.base.seconds <= again.seconds ? d.base : again;
-  };
+  const baseOf = (d) => decoders.filter((e) => !e.workers && e.release === d.release).reduce((a, b) => (b.seconds < a.seconds ? b : a));
   return { rows: decoders.map((d) => ({ label: d.label, seconds: d.seconds, values: d.values, bytes: d.bytes, busy: d.busy, baseSeconds: baseOf(d).seconds, baseValues: baseOf(d).values })),
     cores: navigator.hardwareConcurrency, userAgent: navigator.userAgent };
 }

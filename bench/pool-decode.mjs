@@ -58,7 +58,7 @@ const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
 // Main thread: the same work a worker does (decode, toArrays(), free), plus the file reads.
 async function mainThread(files, release) {
   const decoder = await createDecoder({ simd });
-  for (const file of files.slice(0, WARM_SEGMENTS)) decoder.decodeEach([readFileSync(file)], (segment) => segment.toArrays());
+  decoder.decodeMany(files.slice(0, WARM_SEGMENTS).map((file) => readFileSync(file)));
   let values = 0, bytes = 0;
   const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
   const t0 = performance.now();
@@ -146,18 +146,16 @@ try {
   const files = segmentFiles();
   console.log(`match: ${minutes} min, ${files.length} segments of 1 s, 23 rigs; ${cpus().length} cores; ` +
     `${simd ? 'SIMD' : 'scalar'} module; Node ${process.version}`);
-  // One untimed pass warms the page cache.
-  await mainThread(files.slice(0, WARM_SEGMENTS), false);
   const rows = [];
   for (const release of releaseModes) {
     const how = release ? ', results released' : '';
     // The main thread runs first and last: on a shared machine the better of the two is the base.
-    const first = { label: `main thread, createDecoder()${how}`, release, ...(await mainThread(files, release)) };
+    const first = { label: `main thread, createDecoder()${how}`, ...(await mainThread(files, release)) };
     const group = [first];
-    for (const n of workerCounts) group.push({ label: `createWorkerDecoder({ workers: ${n} })${how}`, release, ...(await pool(files, n, undefined, release)) });
+    for (const n of workerCounts) group.push({ label: `createWorkerDecoder({ workers: ${n} })${how}`, ...(await pool(files, n, undefined, release)) });
     const echoUrl = new URL('./pool-echo-worker.mjs', import.meta.url);
     if (echo && !release) for (const n of workerCounts) group.push({ label: `echo workers: ${n} (no decode)`, echo: true, ...(await pool(files, n, echoUrl, false)) });
-    const last = { label: `main thread again${how}`, release, ...(await mainThread(files, release)) };
+    const last = { label: `main thread again${how}`, ...(await mainThread(files, release)) };
     group.push(last);
     const base = first.seconds <= last.seconds ? first : last;
     for (const row of group) rows.push({ ...row, base });

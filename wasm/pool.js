@@ -3,7 +3,7 @@
 // least input bytes pending, and its result comes back as one transferred ArrayBuffer (packed.js).
 import { RigDecodeError, SegmentFreedError } from './core.js';
 import { unpackSegmentArrays } from './packed.js';
-import { SPARE_BUFFER_LIMIT, releasedBuffer, detachBuffer } from './spare-buffers.js';
+import { SPARE_BUFFER_LIMIT, SpareBuffers, releasedBuffer, detachBuffer } from './spare-buffers.js';
 
 // Released buffers ride along with the next decode requests, a few per request (more than one,
 // so that workers catch up after a burst of releases).
@@ -114,7 +114,7 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
     throw error;
   }
   let terminated = null;
-  const released = [];  // buffers handed back with release(), for the workers' next replies
+  const released = new SpareBuffers(SPARE_BUFFER_LIMIT * size);  // handed back with release(), for the workers' next replies
   return {
     /** 'simd' or 'scalar': the module the workers run. */
     variant,
@@ -137,8 +137,8 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
       const target = live.reduce((best, w) => (w.pendingBytes < best.pendingBytes ? w : best));
       const message = { op: 'decode', input, options: decodeOptions({ fields, rigs, partial }) };
       const transferList = transfer ? transferable(input) : [];
-      if (released.length) {
-        message.spares = released.splice(0, SPARES_PER_REQUEST);
+      if (released.count) {
+        message.spares = released.takeOldest(SPARES_PER_REQUEST);
         transferList.push(...message.spares);
       }
       return target.call(nextId++, message, transferList, Math.max(1, inputBytes(input)), unpackSegmentArrays);
@@ -152,14 +152,12 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
      */
     release(arrays) {
       const buffer = releasedBuffer(arrays, 'pool.release()');
-      if (!buffer || terminated) return;
-      if (released.length >= SPARE_BUFFER_LIMIT * size) released.shift();
-      released.push(detachBuffer(buffer, 'pool.release()'));
+      if (buffer && !terminated) released.put(detachBuffer(buffer, 'pool.release()'));
     },
     /** Stops every worker; pending and later decodes reject with SegmentFreedError. */
     terminate() {
       terminated = terminated || new SegmentFreedError('the worker decoder was terminated');
-      released.length = 0;
+      released.clear();
       for (const w of workers) w.fail(terminated);
       stopAll();
     },

@@ -12,10 +12,16 @@ const MAX_SLACK = 4;
 
 export class SpareBuffers {
   #buffers = [];
+  #limit;
+
+  /** Keeps at most `limit` buffers (a pool waiting to send them on keeps one set per worker). */
+  constructor(limit = SPARE_BUFFER_LIMIT) {
+    this.#limit = limit;
+  }
 
   /** Keeps `buffer` (detached from every view of the caller's: see detachBuffer). */
   put(buffer) {
-    if (this.#buffers.length >= SPARE_BUFFER_LIMIT) this.#buffers.shift();
+    if (this.#buffers.length >= this.#limit) this.#buffers.shift();
     this.#buffers.push(buffer);
   }
 
@@ -28,6 +34,11 @@ export class SpareBuffers {
           (best < 0 || buffer.byteLength < this.#buffers[best].byteLength)) best = index;
     });
     return best < 0 ? null : this.#buffers.splice(best, 1)[0];
+  }
+
+  /** Up to `count` kept buffers, the oldest first, taken out (to send them on). */
+  takeOldest(count) {
+    return this.#buffers.splice(0, count);
   }
 
   /** Buffers kept now. */

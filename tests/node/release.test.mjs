@@ -87,9 +87,8 @@ test('decoder.release(): views detach, the next toArrays() reuses the buffer, va
     assert.ok(live.rigs[0].loc.length > 0, 'and left as it was');
     live.free();
     const pooled = Buffer.from('shared pool');
-    if (pooled.buffer.byteLength > pooled.length) {  // Node's shared pool buffer: not detachable
-      assert.throws(() => decoder.release(pooled.buffer), /cannot be detached/);
-    }
+    assert.ok(pooled.buffer.byteLength > pooled.length, "a small Buffer lives in Node's shared pool");
+    assert.throws(() => decoder.release(pooled.buffer), /cannot be detached/, 'the pool cannot be detached: refused');
   } finally {
     decoder.destroy();
   }
