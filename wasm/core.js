@@ -13,6 +13,7 @@
 import { instantiate } from './runtime.js';
 import { sampleRig } from './sample.js';
 import { SpareBuffers, releasedBuffer, detachBuffer, copyIntoSpare } from './spare-buffers.js';
+import { packDecodedSegment } from './packed.js';
 import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, RIG_TABLE, HUMANOID_JOINT_COUNT, METRICS_OPTIONS, RIG_FIGURES, TEAM_FIGURES, RIG_FIGURE_ROW, TEAM_FIGURE_ROW } from './constants.js';
 
 const STRING_ID = RIG_STRINGS.id, STRING_TYPE = RIG_STRINGS.type, STRING_NAME = RIG_STRINGS.name;
@@ -37,6 +38,9 @@ const FIELD_VALUES = {
 // Segment -> { core, pointer, state }: what MotionMetrics.add() needs of a segment, kept out of
 // the segment's public surface.
 const SEGMENT_HANDLES = new WeakMap();
+// Decoder -> its Core while it lives: what decodePacked() (the worker's reply) needs, kept off the
+// decoder's public surface.
+const DECODER_CORES = new WeakMap();
 const utf8Decoder = new TextDecoder('utf-8');
 const utf8Encoder = new TextEncoder();
 
@@ -266,14 +270,18 @@ class Core {
     }
   }
 
-  decode(input, options) {
+  // Decodes `input` into a C segment; returns its pointer (free it with rs_segment_free).
+  decodeToPointer(input, options) {
     this.checkUsable();
-    const settings = decodeSettings(options);
-    this.applySettings(settings);
+    this.applySettings(decodeSettings(options));
     const size = this.writeInput(input);
     const code = this.callModule(() => this.x.rs_decode_input(this.handle, size, this.scratch));
     if (code !== 0) throw this.lastError(code);
-    const segmentPointer = this.u32(this.scratch);
+    return this.u32(this.scratch);
+  }
+
+  decode(input, options) {
+    const segmentPointer = this.decodeToPointer(input, options);
     try {
       const segment = new Segment(INTERNAL, this, segmentPointer);
       this.live.add(segment);
@@ -281,6 +289,30 @@ class Core {
     } catch (error) {
       this.x.rs_segment_free(segmentPointer);
       throw error;
+    }
+  }
+
+  // decode() + toArrays() + free() in the packed form of the worker protocol (packed.js), for the
+  // worker: the C segment's header, rig table and rig text are copied out as they are, with no
+  // Segment or Rig object in between, and the arena is copied into a spare when one fits. No
+  // view of the segment outlives this call, so its memory needs no detaching (memory.grow(0)).
+  decodePacked(input, options) {
+    const pointer = this.decodeToPointer(input, options);
+    try {
+      const x = this.x;
+      const rigCount = x.rs_segment_rig_count(pointer) >>> 0;
+      const { text, table } = rigText(this, pointer, rigCount);
+      const errors = segmentErrors(this, pointer);
+      const source = new Float32Array(this.memory.buffer, x.rs_segment_arena(pointer) >>> 0, x.rs_segment_arena_count(pointer) >>> 0);
+      const spare = this.spares.take(source.byteLength);
+      const arena = spare ? copyIntoSpare(spare, source) : source.slice();
+      return packDecodedSegment({
+        version: this.string(x.rs_segment_version(pointer, this.scratch + 4)),
+        startFrame: x.rs_segment_start_frame(pointer), endFrame: x.rs_segment_end_frame(pointer), fps: x.rs_segment_fps(pointer),
+        rigCount, rigTable: table || rigTableView(this, pointer, rigCount), rigText: text, buffer: arena.buffer, errors,
+      });
+    } finally {
+      this.x.rs_segment_free(pointer);
     }
   }
 
@@ -556,33 +588,53 @@ class Rig {
   }
 }
 
-// Every rig of a segment from two calls (rs_segment_rig_strings, rs_segment_rig_table) instead
-// of some twenty per rig. The strings are one text cut by their UTF-16 lengths; should those not
-// add up (never for the valid UTF-8 the ABI promises), each is read on its own. The table's view
-// is made after the last call and dropped here.
-function makeRigs(core, state, pointer, count) {
+// The rig table of a segment (rs_segment_rig_table, RIG_TABLE columns): a view of WASM memory,
+// valid until the next call into the module.
+function rigTableView(core, pointer, count) {
+  return new Float64Array(core.memory.buffer, core.x.rs_segment_rig_table(pointer) >>> 0, count * RIG_TABLE.width);
+}
+
+// Every rig string of a segment (RIG_STRING_COUNT per rig) as one text from one call,
+// rs_segment_rig_strings, cut by the UTF-16 lengths of the rig table. Should those not add up
+// (never for the valid UTF-8 the ABI promises), each string is read on its own (rs_rig_string)
+// and `table` is a copy of the rig table with those strings' lengths; otherwise it is null.
+function rigText(core, pointer, count) {
   const x = core.x;
-  if (count === 0) return [];
+  if (count === 0) return { text: '', table: null };
   const text = core.string(x.rs_segment_rig_strings(pointer, core.scratch + 4));
-  const strings = [];
-  const lengths = new Float64Array(core.memory.buffer, x.rs_segment_rig_table(pointer) >>> 0, count * RIG_TABLE.width);
-  let at = 0;
+  const lengths = rigTableView(core, pointer, count);
+  let total = 0;
+  for (let i = 0; i < count; i++) {
+    for (let which = 0; which < RIG_STRING_COUNT; which++) total += lengths[i * RIG_TABLE.width + RIG_TABLE.stringLengths + which];
+  }
+  if (total === text.length) return { text, table: null };
+  const table = lengths.slice();
+  let joined = '';
   for (let i = 0; i < count; i++) {
     for (let which = 0; which < RIG_STRING_COUNT; which++) {
-      const length = lengths[i * RIG_TABLE.width + RIG_TABLE.stringLengths + which];
-      strings.push(text.slice(at, (at += length)));
+      const string = core.string(x.rs_rig_string(pointer, i, which, core.scratch + 4));
+      table[i * RIG_TABLE.width + RIG_TABLE.stringLengths + which] = string.length;
+      joined += string;
     }
   }
-  if (at !== text.length) {
-    for (let i = 0; i < strings.length; i++) {
-      strings[i] = core.string(x.rs_rig_string(pointer, Math.floor(i / RIG_STRING_COUNT), i % RIG_STRING_COUNT, core.scratch + 4));
-    }
-  }
-  const table = new Float64Array(core.memory.buffer, x.rs_segment_rig_table(pointer) >>> 0, count * RIG_TABLE.width);
+  return { text: joined, table };
+}
+
+// Every rig of a segment from two calls (rs_segment_rig_strings, rs_segment_rig_table) instead
+// of some twenty per rig. The table's view is made after the last call and dropped here.
+function makeRigs(core, state, pointer, count) {
+  if (count === 0) return [];
+  const { text, table: exactLengths } = rigText(core, pointer, count);
+  const table = rigTableView(core, pointer, count);
+  const lengths = exactLengths || table;
   const rigs = new Array(count);
+  let at = 0;
   for (let i = 0; i < count; i++) {
-    rigs[i] = new Rig(INTERNAL, state, core, pointer, i, table, i * RIG_TABLE.width,
-      strings.slice(i * RIG_STRING_COUNT, (i + 1) * RIG_STRING_COUNT));
+    const strings = new Array(RIG_STRING_COUNT);
+    for (let which = 0; which < RIG_STRING_COUNT; which++) {
+      strings[which] = text.slice(at, (at += lengths[i * RIG_TABLE.width + RIG_TABLE.stringLengths + which]));
+    }
+    rigs[i] = new Rig(INTERNAL, state, core, pointer, i, table, i * RIG_TABLE.width, strings);
   }
   return rigs;
 }
@@ -821,6 +873,7 @@ class Decoder {
   constructor(token, core) {
     if (token !== INTERNAL) throw new TypeError('rigstream: use `await createDecoder()`');
     this.#core = core;
+    DECODER_CORES.set(this, core);
   }
 
   #live() {
@@ -934,12 +987,24 @@ class Decoder {
       if (core.metricsGeometry) core.x.rs_free(core.metricsGeometry);
     }
     core.spares.clear();
+    DECODER_CORES.delete(this);
     this.#core = null;
   }
 }
 
 if (typeof Symbol.dispose === 'symbol') {
   Decoder.prototype[Symbol.dispose] = function dispose() { this.destroy(); };
+}
+
+/**
+ * decoder.decode(input, options).toArrays() then free(), in the packed form of the worker
+ * protocol (packed.js): the worker's reply, made without Segment or Rig objects. Throws as
+ * decode() does.
+ */
+export function decodePacked(decoder, input, options) {
+  const core = DECODER_CORES.get(decoder);
+  if (!core) throw new SegmentFreedError('the decoder was destroyed');
+  return core.decodePacked(input, options);
 }
 
 /**

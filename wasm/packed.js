@@ -1,57 +1,74 @@
 // The decode reply of the worker protocol (worker-serve.js packs, pool.js unpacks): a
-// SegmentArrays sent as its one buffer plus one table of numbers and one list of strings,
-// because the structured clone of the object graph itself (a rig object per rig, key by key, and
-// four views each, every one re-created on the other side) costs more than packing, cloning
-// this and unpacking together (bench/README-wasm.md, "Worker pool: a whole match"). Only these
-// two functions know the layout.
-import { FIELD_NAMES } from './constants.js';
+// SegmentArrays sent as its one buffer, one table of numbers and two strings, because the
+// structured clone of the object graph itself (a rig object per rig, key by key, and four views
+// each, every one re-created on the other side) costs more than packing, cloning this and
+// unpacking together (bench/README-wasm.md, "Worker pool: a whole match").
+//
+// The table is the segment header (HEADER_NUMBERS) followed by one row per rig laid out as the
+// C ABI's rig table (rs_segment_rig_table, columns RIG_TABLE): a worker copies that table out of
+// WASM memory as it is, without making a JavaScript object per rig. The rigs' strings travel as
+// one text, cut by the table's string-length columns (UTF-16 units), as rs_segment_rig_strings
+// returns it. Only this file knows the layout.
+import { FIELD_NAMES, RIG_NUMS, RIG_STRINGS, RIG_TABLE } from './constants.js';
 
 const HEADER_NUMBERS = 3;                            // startFrame, endFrame, fps
-// startFrame, endFrame, numRot, numOff, numLen, the decoded fields as a bit mask, then
-// (offset, length) in floats of each field's view of the buffer, in FIELD_NAMES order.
-const RIG_NUMBERS = 6 + 2 * FIELD_NAMES.length;
-const RIG_STRINGS = 3;                               // id, type, name
+const RIG_STRING_NAMES = Object.keys(RIG_STRINGS).sort((a, b) => RIG_STRINGS[a] - RIG_STRINGS[b]);
+const RIG_NUM_NAMES = Object.keys(RIG_NUMS).sort((a, b) => RIG_NUMS[a] - RIG_NUMS[b]);
 
-/** { buffer, numbers, strings, errors } of a SegmentArrays whose views all share one buffer. */
+/**
+ * The packed reply of a decoded segment straight from the C ABI's tables: `rigTable` (a view of
+ * rs_segment_rig_table, `rigCount` rows, copied here), `rigText` (rs_segment_rig_strings),
+ * `buffer` (the arena's copy, field offsets counted from its start) and `errors`.
+ */
+export function packDecodedSegment({ version, startFrame, endFrame, fps, rigCount, rigTable, rigText, buffer, errors }) {
+  const numbers = new Float64Array(HEADER_NUMBERS + rigCount * RIG_TABLE.width);
+  numbers[0] = startFrame;
+  numbers[1] = endFrame;
+  numbers[2] = fps;
+  numbers.set(rigTable.subarray(0, rigCount * RIG_TABLE.width), HEADER_NUMBERS);
+  return { buffer, numbers, strings: [version, rigText], errors };
+}
+
+/** The packed reply of a SegmentArrays whose views all share one buffer (the same layout). */
 export function packSegmentArrays(arrays) {
   const { rigs } = arrays;
-  const numbers = new Float64Array(HEADER_NUMBERS + rigs.length * RIG_NUMBERS);
-  const strings = [arrays.version];
+  const numbers = new Float64Array(HEADER_NUMBERS + rigs.length * RIG_TABLE.width);
   numbers[0] = arrays.startFrame;
   numbers[1] = arrays.endFrame;
   numbers[2] = arrays.fps;
-  let at = HEADER_NUMBERS;
-  for (const rig of rigs) {
+  let text = '';
+  rigs.forEach((rig, r) => {
+    const row = HEADER_NUMBERS + r * RIG_TABLE.width;
     let mask = 0;
     for (const field of rig.fields) mask |= 1 << FIELD_NAMES.indexOf(field);
-    numbers[at++] = rig.startFrame;
-    numbers[at++] = rig.endFrame;
-    numbers[at++] = rig.numRot;
-    numbers[at++] = rig.numOff;
-    numbers[at++] = rig.numLen;
-    numbers[at++] = mask;
-    for (const field of FIELD_NAMES) {
-      numbers[at++] = rig[field].byteOffset / 4;
-      numbers[at++] = rig[field].length;
-    }
-    strings.push(rig.id, rig.type, rig.name);
-  }
-  return { buffer: arrays.buffer, numbers, strings, errors: arrays.errors };
+    numbers[row + RIG_TABLE.startFrame] = rig.startFrame;
+    numbers[row + RIG_TABLE.endFrame] = rig.endFrame;
+    RIG_NUM_NAMES.forEach((name, k) => { numbers[row + RIG_TABLE.nums + k] = rig[name]; });
+    numbers[row + RIG_TABLE.decodedFields] = mask;
+    FIELD_NAMES.forEach((field, f) => {
+      numbers[row + RIG_TABLE.fieldOffsets + f] = rig[field].length ? rig[field].byteOffset / 4 : 0;
+      numbers[row + RIG_TABLE.fieldCounts + f] = rig[field].length;
+    });
+    RIG_STRING_NAMES.forEach((name, k) => {
+      numbers[row + RIG_TABLE.stringLengths + k] = rig[name].length;
+      text += rig[name];
+    });
+  });
+  return { buffer: arrays.buffer, numbers, strings: [arrays.version, text], errors: arrays.errors };
 }
 
 function malformed(detail) {
   return new TypeError(`rigstream: the worker's decode reply is malformed (${detail}); is workerUrl a bundle of this version's 'rigstream/worker'?`);
 }
 
-/** The SegmentArrays of packSegmentArrays(arrays) (as segment.toArrays() makes it); throws a TypeError for anything else. */
+/** The SegmentArrays of a packed reply (as segment.toArrays() makes it); throws a TypeError for anything else. */
 export function unpackSegmentArrays(packed) {
   const { buffer, numbers, strings, errors } = packed || {};
   if (!(buffer instanceof ArrayBuffer) || !(numbers instanceof Float64Array) || !Array.isArray(strings) || !Array.isArray(errors)) {
     throw malformed('it needs buffer, numbers, strings and errors');
   }
-  const rigCount = (numbers.length - HEADER_NUMBERS) / RIG_NUMBERS;
-  if (!Number.isInteger(rigCount) || rigCount < 0 || strings.length !== 1 + rigCount * RIG_STRINGS ||
-      !strings.every((text) => typeof text === 'string')) {
+  const rigCount = (numbers.length - HEADER_NUMBERS) / RIG_TABLE.width;
+  if (!Number.isInteger(rigCount) || rigCount < 0 || strings.length !== 2 || !strings.every((text) => typeof text === 'string')) {
     throw malformed(`${numbers.length} numbers and ${strings.length} strings do not describe whole rigs`);
   }
   const floats = buffer.byteLength / 4;
@@ -61,17 +78,29 @@ export function unpackSegmentArrays(packed) {
     }
     return new Float32Array(buffer, offset * 4, length);
   };
+  const text = strings[1];
+  let at = 0;
   const rigs = new Array(rigCount);
-  for (let r = 0, at = HEADER_NUMBERS; r < rigCount; r++, at += RIG_NUMBERS) {
-    const startFrame = numbers[at], endFrame = numbers[at + 1], mask = numbers[at + 5];
-    const rig = {
-      id: strings[1 + r * RIG_STRINGS], type: strings[2 + r * RIG_STRINGS], name: strings[3 + r * RIG_STRINGS],
-      startFrame, endFrame, frameCount: endFrame - startFrame + 1,
-      numRot: numbers[at + 2], numOff: numbers[at + 3], numLen: numbers[at + 4],
-      fields: FIELD_NAMES.filter((_, field) => mask & (1 << field)),
-    };
-    FIELD_NAMES.forEach((field, k) => { rig[field] = view(numbers[at + 6 + 2 * k], numbers[at + 7 + 2 * k]); });
+  for (let r = 0; r < rigCount; r++) {
+    const row = HEADER_NUMBERS + r * RIG_TABLE.width;
+    const startFrame = numbers[row + RIG_TABLE.startFrame], endFrame = numbers[row + RIG_TABLE.endFrame];
+    const mask = numbers[row + RIG_TABLE.decodedFields];
+    const rig = {};
+    for (let k = 0; k < RIG_STRING_NAMES.length; k++) {
+      const length = numbers[row + RIG_TABLE.stringLengths + k];
+      if (!(Number.isInteger(length) && length >= 0 && at + length <= text.length)) throw malformed(`rig ${r}'s strings run past the text`);
+      rig[RIG_STRING_NAMES[k]] = text.slice(at, (at += length));
+    }
+    rig.startFrame = startFrame;
+    rig.endFrame = endFrame;
+    rig.frameCount = endFrame - startFrame + 1;
+    for (let k = 0; k < RIG_NUM_NAMES.length; k++) rig[RIG_NUM_NAMES[k]] = numbers[row + RIG_TABLE.nums + k];
+    rig.fields = FIELD_NAMES.filter((_, field) => mask & (1 << field));
+    for (let f = 0; f < FIELD_NAMES.length; f++) {
+      rig[FIELD_NAMES[f]] = view(numbers[row + RIG_TABLE.fieldOffsets + f], numbers[row + RIG_TABLE.fieldCounts + f]);
+    }
     rigs[r] = rig;
   }
+  if (at !== text.length) throw malformed(`${text.length - at} characters of rig text left over`);
   return { version: strings[0], startFrame: numbers[0], endFrame: numbers[1], fps: numbers[2], rigs, errors, buffer };
 }

@@ -8,12 +8,12 @@
 //       spares: optional ArrayBuffers of earlier replies that the caller released (transferred);
 //       the worker keeps a few (spare-buffers.js) and writes later replies into them.
 //       result: the segment's SegmentArrays in the flat form of packed.js (its one buffer, which
-//       is transferred, plus a table of numbers and a list of strings); pool.js unpacks it.
+//       is transferred, plus the header and the C rig table as numbers, the version and the rig
+//       text), made without Segment or Rig objects; pool.js unpacks it.
 //       Nothing but those spares stays allocated in the worker after a reply and no float is
 //       copied on the way back.
 //   any failure                                  -> { id, ok: false, error: { name, code, path, detail, message } }
-import { createDecoderFromModule } from './core.js';
-import { packSegmentArrays } from './packed.js';
+import { createDecoderFromModule, decodePacked } from './core.js';
 
 /** A structured-clone-safe description of an error (pool.js revives it). */
 export function describeError(error) {
@@ -40,13 +40,8 @@ export function serve(post) {
       if (!decoderPromise) throw new Error('rigstream worker: send init before decode');
       const decoder = await decoderPromise;
       if (Array.isArray(message.spares)) for (const buffer of message.spares) decoder.release(buffer);
-      const segment = decoder.decode(message.input, message.options);
-      try {
-        const result = packSegmentArrays(segment.toArrays());
-        return { result, transfer: [result.buffer] };
-      } finally {
-        segment.free();
-      }
+      const result = decodePacked(decoder, message.input, message.options);
+      return { result, transfer: [result.buffer] };
     }
     throw new Error(`rigstream worker: unknown op ${JSON.stringify(message && message.op)}`);
   }

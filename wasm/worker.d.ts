@@ -8,14 +8,16 @@ export type WorkerRequest =
 
 /**
  * A decode's result on the wire: the SegmentArrays of the segment as its one buffer (transferred)
- * plus a table of numbers and a list of strings (layout: dist/packed.js), cheaper than the
- * structured clone of the object graph. createWorkerDecoder()'s decode() resolves to the
- * SegmentArrays made from it.
+ * plus the header and the C rig table as numbers and two strings (layout: dist/packed.js),
+ * cheaper than the structured clone of the object graph. createWorkerDecoder()'s decode()
+ * resolves to the SegmentArrays made from it.
  */
 export interface PackedSegmentArrays {
   buffer: ArrayBuffer;
+  /** startFrame, endFrame, fps, then one row per rig in the columns of RIG_TABLE. */
   numbers: Float64Array;
-  strings: string[];
+  /** [version, every rig's id, type and name as one text, cut by the rows' string lengths]. */
+  strings: [string, string];
   errors: RigError[];
 }
 

@@ -104,7 +104,7 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   normalizeQuat(q, 0, q, 0);
   const request: WorkerRequest = { id: 1, op: 'decode', input: text };
   const reply: WorkerReply = { id: 1, ok: false, error: { name: 'RigDecodeError', message: '' } };
-  const packed: PackedSegmentArrays = { buffer: new ArrayBuffer(0), numbers: new Float64Array(3), strings: ['0.3.0'], errors: [] };
+  const packed: PackedSegmentArrays = { buffer: new ArrayBuffer(0), numbers: new Float64Array(3), strings: ['0.3.0', ''], errors: [] };
   const decoded: WorkerReply = { id: 2, ok: true, result: packed };
   return total + lengths.length + copies.length + fromWorker.rigs.length + request.id + reply.id + decoded.id;
 }

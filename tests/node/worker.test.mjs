@@ -146,7 +146,8 @@ test('pool results equal segment.toArrays() in every property: all fields, some 
 test('a malformed decode reply (a workerUrl that is not this rigstream/worker) rejects that decode, and only that one', async () => {
   const pool = await createWorkerDecoder({ workers: 1, workerUrl: new URL('./workers/malformed-reply.mjs', import.meta.url) });
   try {
-    for (const kind of ['empty', 'no numbers', 'half a rig', 'a number for a string', 'a view past the buffer', 'a fractional offset']) {
+    for (const kind of ['empty', 'no numbers', 'half a rig', 'a number for a string', 'a view past the buffer', 'a fractional offset',
+      'strings past the text', 'text left over']) {
       await assert.rejects(pool.decode(kind), (e) => e instanceof TypeError && /decode reply is malformed/.test(e.message) && /workerUrl/.test(e.message), kind);
     }
     const good = await pool.decode('a good one');
