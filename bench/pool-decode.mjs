@@ -3,13 +3,17 @@
 // wall time, values/s, speed-up over the main thread, and the CPU time of the whole process.
 //
 // Usage: node bench/pool-decode.mjs [--minutes 90] [--workers 1,2,4] [--in-flight K] [--cli build/rigstream]
-//                                    [--dir DIR] [--simd | --scalar] [--echo] [--no-release]
+//                                    [--dir DIR] [--simd | --scalar] [--echo] [--ceiling] [--no-release]
 // The match is made by `rigstream simulate` (22 players and a ball, 30 fps, 1 s segments, fixed
 // accuracy 1e-4) into a temporary folder that is removed afterwards (--dir DIR reuses or keeps
 // one). The pool gets at most K decodes in flight per worker (default 4), enough to keep every
 // worker busy while the main thread reads the next files; inputs are transferred, not copied.
 // --echo adds rows for pools of bench/pool-echo-worker.mjs, which answer every decode with a
 // copy of one decoded segment without decoding: the fixed cost of a round trip.
+// --ceiling adds rows of n workers (bench/pool-ceiling-worker.mjs) that each decode 1/n of the
+// match on their own, reading, decoding, unpacking and releasing as the pool does, with no
+// message per segment: what n workers could reach on this machine without the pool's messages;
+// and rows of the same workers decoding as the main thread does (decode(), toArrays(), free()).
 // Every decoder runs twice, once keeping each result until the collector frees it, once handing
 // it back with release() as soon as its values are counted (so later copies reuse its buffer);
 // --no-release leaves out the second. Each is compared with the main thread used the same way.
@@ -20,7 +24,9 @@ import { cpus, tmpdir } from 'node:os';
 import { join, resolve, dirname } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { performance } from 'node:perf_hooks';
+import { Worker } from 'node:worker_threads';
 import { createDecoder, createWorkerDecoder } from 'rigstream';
+import { valueCount } from './pool-ceiling-worker.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
@@ -31,10 +37,11 @@ const inFlightPerWorker = Number(option('--in-flight', '4'));
 const cli = resolve(option('--cli', join(root, 'build/rigstream')));
 const simd = !args.includes('--scalar');
 const echo = args.includes('--echo');
+const ceiling = args.includes('--ceiling');
 const releaseModes = args.includes('--no-release') ? [false] : [false, true];
 const WARM_SEGMENTS = 60;
 if (!(minutes > 0) || workerCounts.some((n) => !(n >= 1 && n <= 64)) || !(inFlightPerWorker >= 1)) {
-  console.error('usage: node bench/pool-decode.mjs [--minutes M] [--workers 1,2,4] [--in-flight K] [--cli PATH] [--dir DIR] [--scalar] [--echo] [--no-release]');
+  console.error('usage: node bench/pool-decode.mjs [--minutes M] [--workers 1,2,4] [--in-flight K] [--cli PATH] [--dir DIR] [--scalar] [--echo] [--ceiling] [--no-release]');
   process.exit(2);
 }
 
@@ -51,9 +58,6 @@ function makeMatch() {
   execFileSync(cli, ['simulate', '--out', dir, '--seconds', String(minutes * 60)], { stdio: ['ignore', 'ignore', 'inherit'] });
   console.log(`made the match with rigstream simulate in ${((performance.now() - t0) / 1000).toFixed(1)} s`);
 }
-
-const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
-  sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
 
 // Main thread: the same work a worker does (decode, toArrays(), free), plus the file reads.
 async function mainThread(files, release) {
@@ -141,6 +145,30 @@ async function pool(files, workers, workerUrl, release) {
   return { seconds, cpu, mainCpu, faults, values, bytes, segments: files.length };
 }
 
+// n workers each decoding every n-th file on its own, started together once all have warmed up.
+async function alone(files, n, release, mainThreadPath) {
+  const workers = Array.from({ length: n }, (_, i) => new Worker(new URL('./pool-ceiling-worker.mjs', import.meta.url), {
+    workerData: { ceiling: true, files: files.filter((_, k) => k % n === i), simd, release, warm: WARM_SEGMENTS, mainThreadPath },
+  }));
+  const next = (worker) => new Promise((resolve, reject) => {
+    worker.once('message', resolve);
+    worker.once('error', reject);
+  });
+  await Promise.all(workers.map(next));
+  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
+  const t0 = performance.now();
+  const totals = await Promise.all(workers.map((worker) => {
+    const done = next(worker);
+    worker.postMessage('go');
+    return done;
+  }));
+  const seconds = (performance.now() - t0) / 1000;
+  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0, faults = minorFaults() - faults0;
+  await Promise.all(workers.map((worker) => worker.terminate()));
+  const values = totals.reduce((sum, t) => sum + t.values, 0), bytes = totals.reduce((sum, t) => sum + t.bytes, 0);
+  return { seconds, cpu, mainCpu, faults, values, bytes, segments: files.length };
+}
+
 try {
   makeMatch();
   const files = segmentFiles();
@@ -155,6 +183,12 @@ try {
     for (const n of workerCounts) group.push({ label: `createWorkerDecoder({ workers: ${n} })${how}`, ...(await pool(files, n, undefined, release)) });
     const echoUrl = new URL('./pool-echo-worker.mjs', import.meta.url);
     if (echo && !release) for (const n of workerCounts) group.push({ label: `echo workers: ${n} (no decode)`, echo: true, ...(await pool(files, n, echoUrl, false)) });
+    for (const mainThreadPath of ceiling ? [false, true] : []) {
+      const way = mainThreadPath ? ' as the main thread does' : '';
+      for (const n of workerCounts) {
+        group.push({ label: `${n} workers each decoding 1/${n} of the match${way}, no messages${how}`, ...(await alone(files, n, release, mainThreadPath)) });
+      }
+    }
     const last = { label: `main thread again${how}`, ...(await mainThread(files, release)) };
     group.push(last);
     const base = first.seconds <= last.seconds ? first : last;

@@ -137,6 +137,7 @@ export async function createWorkerPool({ module, variant, size, spawn, decoderOp
       const target = live.reduce((best, w) => (w.pendingBytes < best.pendingBytes ? w : best));
       const message = { op: 'decode', input, options: decodeOptions({ fields, rigs, partial }) };
       const transferList = transfer ? transferable(input) : [];
+      if (transferList.length) message.returnInput = true;  // freed here, where it was allocated
       if (released.count) {
         message.spares = released.takeOldest(SPARES_PER_REQUEST);
         transferList.push(...message.spares);

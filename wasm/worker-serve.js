@@ -3,8 +3,12 @@
 //   { id, op: 'init', module, variant, options } -> { id, ok: true, result: { variant } }
 //       module: the WebAssembly.Module compiled by the main thread (so the worker never fetches
 //       or embeds the .wasm and works wherever the main thread could load it); must come first.
-//   { id, op: 'decode', input, options, spares } -> { id, ok: true, result: PackedSegmentArrays }
+//   { id, op: 'decode', input, options, spares, returnInput } -> { id, ok: true, result: PackedSegmentArrays, input }
 //       options: decoder.decode()'s ({ fields, rigs, partial }; omitted = defaults)
+//       returnInput: the input's ArrayBuffer (or the buffer of the view) was transferred: once
+//       its bytes are in WASM memory it goes back in the reply's `input` (transferred), so that
+//       the thread that allocated it frees it (in Chromium that made two workers decode a match
+//       6-10 % faster: bench/README-wasm.md, "Two workers on two cores").
 //       spares: optional ArrayBuffers of earlier replies that the caller released (transferred);
 //       the worker keeps a few (spare-buffers.js) and writes later replies into them.
 //       result: the segment's SegmentArrays in the flat form of packed.js (its one buffer, which
@@ -26,6 +30,12 @@ export function describeError(error) {
   };
 }
 
+// The ArrayBuffer of a decode input that can go back, or null (a string, a shared buffer).
+function inputBuffer(input) {
+  const buffer = input instanceof ArrayBuffer ? input : ArrayBuffer.isView(input) ? input.buffer : null;
+  return buffer instanceof ArrayBuffer && buffer.byteLength > 0 ? buffer : null;
+}
+
 /** Returns the message handler of a worker whose replies go through post(reply, transfer). */
 export function serve(post) {
   let decoderPromise = null;
@@ -41,14 +51,15 @@ export function serve(post) {
       const decoder = await decoderPromise;
       if (Array.isArray(message.spares)) for (const buffer of message.spares) decoder.release(buffer);
       const result = decodePacked(decoder, message.input, message.options);
-      return { result, transfer: [result.buffer] };
+      const input = message.returnInput ? inputBuffer(message.input) : null;
+      return input ? { result, input, transfer: [result.buffer, input] } : { result, transfer: [result.buffer] };
     }
     throw new Error(`rigstream worker: unknown op ${JSON.stringify(message && message.op)}`);
   }
   return async (message) => {
     try {
-      const { result, transfer } = await handle(message);
-      post({ id: message.id, ok: true, result }, transfer);
+      const { result, input, transfer } = await handle(message);
+      post(input ? { id: message.id, ok: true, result, input } : { id: message.id, ok: true, result }, transfer);
     } catch (error) {
       post({ id: message && message.id, ok: false, error: describeError(error) }, []);
     }

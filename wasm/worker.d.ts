@@ -4,7 +4,7 @@ import type { DecodeOptions, DecoderOptions, RigError, SegmentInput, WasmModule 
 
 export type WorkerRequest =
   | { id: number; op: 'init'; module: WasmModule; variant: 'simd' | 'scalar'; options?: Pick<DecoderOptions, 'limits' | 'strictVersion'> }
-  | { id: number; op: 'decode'; input: SegmentInput; options?: DecodeOptions; spares?: ArrayBuffer[] };
+  | { id: number; op: 'decode'; input: SegmentInput; options?: DecodeOptions; spares?: ArrayBuffer[]; returnInput?: boolean };
 
 /**
  * A decode's result on the wire: the SegmentArrays of the segment as its one buffer (transferred)
@@ -21,6 +21,7 @@ export interface PackedSegmentArrays {
   errors: RigError[];
 }
 
+/** A decode reply's `input`: the request's input buffer, handed back when `returnInput` was set. */
 export type WorkerReply =
-  | { id: number; ok: true; result: { variant: 'simd' | 'scalar' } | PackedSegmentArrays }
+  | { id: number; ok: true; result: { variant: 'simd' | 'scalar' } | PackedSegmentArrays; input?: ArrayBuffer }
   | { id: number; ok: false; error: { name: string; code?: string; path?: string; detail?: string; message: string } };

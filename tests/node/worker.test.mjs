@@ -62,7 +62,18 @@ test('the worker entry speaks its protocol to a plain worker_threads Worker', as
   replies.push(await next());
   worker.postMessage({ id: 4, op: 'bogus' });
   replies.push(await next());
+  // A transferred input comes back once decoded when asked to (returnInput), and only then.
+  const bytes = new TextEncoder().encode(json);
+  const sent = bytes.slice().buffer;
+  worker.postMessage({ id: 5, op: 'decode', input: sent, returnInput: true }, [sent]);
+  const returned = await next();
+  worker.postMessage({ id: 6, op: 'decode', input: bytes.slice() });
+  const kept = await next();
   await worker.terminate();
+  assert.equal(sent.byteLength, 0, 'the input was transferred');
+  assert.ok(returned.ok && returned.input instanceof ArrayBuffer, 'the input came back');
+  assert.deepEqual(new Uint8Array(returned.input), bytes, 'unchanged');
+  assert.ok(kept.ok && !('input' in kept), 'no input back unless asked');
   assert.equal(replies[0].ok, false, 'decode before init is refused');
   assert.deepEqual(replies[1], { id: 2, ok: true, result: { variant: 'scalar' } });
   assert.equal(replies[2].ok, true);

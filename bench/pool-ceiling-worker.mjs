@@ -1,0 +1,43 @@
+// A worker for bench/pool-decode.mjs --ceiling: it decodes its share of the match on its own, with
+// no message per segment (given its files once, asked for the total once). It does what a pool
+// worker and the main thread do for a segment together (read the file, decode into the packed
+// reply, unpack it, count its values, release it), everything but the messages, so n of these
+// show what n workers could reach on this machine. With `mainThreadPath` it decodes as the main
+// thread does instead (decode(), toArrays(), free(): Segment and Rig objects, and the
+// memory.grow(0) of every free()).
+import { isMainThread, parentPort, workerData } from 'node:worker_threads';
+import { readFileSync } from 'node:fs';
+import { createDecoder } from 'rigstream';
+import { decodePacked } from '../dist/core.js';
+import { unpackSegmentArrays } from '../dist/packed.js';
+
+/** Values of a SegmentArrays (bench/pool-decode.mjs counts every decoder's results with it). */
+export const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
+  sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
+
+if (!isMainThread && workerData && workerData.ceiling) {
+  const { files, simd, release, warm, mainThreadPath } = workerData;
+  const decoder = await createDecoder({ simd });
+  const decodeBytes = mainThreadPath
+    ? (input) => {
+      const segment = decoder.decode(input);
+      const arrays = segment.toArrays();
+      segment.free();
+      return arrays;
+    }
+    : (input) => unpackSegmentArrays(decodePacked(decoder, input));
+  for (const file of files.slice(0, warm)) decoder.release(decodeBytes(readFileSync(file)));
+  parentPort.postMessage({ ready: true });
+  parentPort.once('message', () => {
+    let values = 0, bytes = 0;
+    for (const file of files) {
+      const input = readFileSync(file);
+      bytes += input.length;
+      const arrays = decodeBytes(input);
+      values += valueCount(arrays);
+      if (release) decoder.release(arrays);
+    }
+    decoder.destroy();
+    parentPort.postMessage({ values, bytes });
+  });
+}
