@@ -4,9 +4,9 @@
 // and the wall time is compared with the main thread doing all that arithmetic itself (so 2
 // workers on 2 cores would ideally give 2.00x).
 // Messages are either tiny ({ id } both ways) or shaped like the pool's (wasm/pool.js,
-// wasm/packed.js): a fresh 170 KB input transferred to the worker, as a file read makes one,
-// and a reply of a 264 KB buffer (handed back with the next requests, as release() does), a table
-// of 394 numbers and two strings. A row with no messages at all (each worker spins its share,
+// wasm/packed.js): a fresh 170 KB input transferred to the worker, as a file read makes one, and
+// a reply of that input (sent back, as the pool's worker does), a 264 KB buffer (handed back with
+// the next requests, as release() does), a table of 394 numbers and two strings. A row with no messages at all (each worker spins its share,
 // told to start and asked for its time once) shows what the cores give.
 //
 // Usage: node bench/worker-messaging.mjs [--work 500] [--messages 5400] [--workers 1,2]
@@ -65,7 +65,7 @@ if (!isMainThread) {
     }
     const buffer = spares.pop() || new ArrayBuffer(REPLY_BYTES);
     const result = { buffer, numbers: new Float64Array(TABLE_NUMBERS), strings: ['0.3.0', 'x'.repeat(23 * 12)], errors: [] };
-    parentPort.postMessage({ id: message.id, ok: true, result }, [buffer]);
+    parentPort.postMessage({ id: message.id, ok: true, result, input: message.input }, [buffer, message.input]);
   });
 } else {
   const args = process.argv.slice(2);
