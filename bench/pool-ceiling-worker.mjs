@@ -1,8 +1,8 @@
 // A worker for bench/pool-decode.mjs --ceiling: it decodes its share of the match on its own, with
 // no message per segment (given its files once, asked for the total once). It does what a pool
 // worker and the main thread do for a segment together (read the file, decode into the packed
-// reply, unpack it, count its values, release it), everything but the messages, so n of these
-// show what n workers could reach on this machine. With `mainThreadPath` it decodes as the main
+// reply, unpack it, count its values, release it), everything but the messages, one after the
+// other on one thread, so n of these show what n workers reach without the pool's messages. With `mainThreadPath` it decodes as the main
 // thread does instead (decode(), toArrays(), free(): Segment and Rig objects, and the
 // memory.grow(0) of every free()).
 import { isMainThread, parentPort, workerData } from 'node:worker_threads';
@@ -26,7 +26,10 @@ if (!isMainThread && workerData && workerData.ceiling) {
       return arrays;
     }
     : (input) => unpackSegmentArrays(decodePacked(decoder, input));
-  for (const file of files.slice(0, warm)) decoder.release(decodeBytes(readFileSync(file)));
+  for (const file of files.slice(0, warm)) {
+    const arrays = decodeBytes(readFileSync(file));
+    if (release) decoder.release(arrays);
+  }
   parentPort.postMessage({ ready: true });
   parentPort.once('message', () => {
     let values = 0, bytes = 0;

@@ -11,9 +11,10 @@
 // --echo adds rows for pools of bench/pool-echo-worker.mjs, which answer every decode with a
 // copy of one decoded segment without decoding: the fixed cost of a round trip.
 // --ceiling adds rows of n workers (bench/pool-ceiling-worker.mjs) that each decode 1/n of the
-// match on their own, reading, decoding, unpacking and releasing as the pool does, with no
-// message per segment: what n workers could reach on this machine without the pool's messages;
-// and rows of the same workers decoding as the main thread does (decode(), toArrays(), free()).
+// match on their own, reading the files themselves and decoding, unpacking and releasing as the
+// pool does, with no message per segment: what n workers reach on this machine without the
+// pool's messages; and rows of the same workers decoding as the main thread does (decode(),
+// toArrays(), free()).
 // Every decoder runs twice, once keeping each result until the collector frees it, once handing
 // it back with release() as soon as its values are counted (so later copies reuse its buffer);
 // --no-release leaves out the second. Each is compared with the main thread used the same way.

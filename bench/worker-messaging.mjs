@@ -5,11 +5,12 @@
 // workers on 2 cores would ideally give 2.00x).
 // Messages are either tiny ({ id } both ways) or shaped like the pool's (wasm/pool.js,
 // wasm/packed.js): a fresh 170 KB input transferred to the worker, as a file read makes one, and
-// a reply of that input (sent back, as the pool's worker does), a 264 KB buffer (handed back with
-// the next requests, as release() does), a table of 394 numbers and two strings. A row with no messages at all (each worker spins its share,
-// told to start and asked for its time once) shows what the cores give.
+// a reply of that input (sent back, as the pool's worker does; --keep-inputs: dropped in the
+// worker instead), a 264 KB buffer (handed back with the next requests, as release() does), a
+// table of 394 numbers and two strings. A row with no messages at all (each worker told once to
+// do its share, the main thread waiting for all to say they are done) shows what the cores give.
 //
-// Usage: node bench/worker-messaging.mjs [--work 500] [--messages 5400] [--workers 1,2]
+// Usage: node bench/worker-messaging.mjs [--work 500] [--messages 5400] [--workers 1,2] [--keep-inputs]
 import { Worker, isMainThread, parentPort } from 'node:worker_threads';
 import { readFileSync } from 'node:fs';
 import { cpus } from 'node:os';
@@ -65,6 +66,10 @@ if (!isMainThread) {
     }
     const buffer = spares.pop() || new ArrayBuffer(REPLY_BYTES);
     const result = { buffer, numbers: new Float64Array(TABLE_NUMBERS), strings: ['0.3.0', 'x'.repeat(23 * 12)], errors: [] };
+    if (!message.returnInput) {
+      parentPort.postMessage({ id: message.id, ok: true, result }, [buffer]);
+      return;
+    }
     parentPort.postMessage({ id: message.id, ok: true, result, input: message.input }, [buffer, message.input]);
   });
 } else {
@@ -73,8 +78,9 @@ if (!isMainThread) {
   const work = Number(option('--work', '500'));
   const total = Number(option('--messages', '5400'));
   const workerCounts = option('--workers', '1,2').split(',').map(Number);
+  const returnInput = !args.includes('--keep-inputs');
   if (!(work > 0) || !(total > 0) || workerCounts.some((n) => !(n >= 1 && n <= 64))) {
-    console.error('usage: node bench/worker-messaging.mjs [--work MICROSECONDS] [--messages N] [--workers 1,2]');
+    console.error('usage: node bench/worker-messaging.mjs [--work MICROSECONDS] [--messages N] [--workers 1,2] [--keep-inputs]');
     process.exit(2);
   }
 
@@ -108,7 +114,7 @@ if (!isMainThread) {
         if (!shaped) { w.postMessage({ id, work: steps }); return; }
         const input = new ArrayBuffer(INPUT_BYTES);
         const spares = released.splice(0, 2);
-        w.postMessage({ id, work: steps, shaped, input, spares }, [input, ...spares]);
+        w.postMessage({ id, work: steps, shaped, input, spares, returnInput }, [input, ...spares]);
       };
       for (const w of workers) {
         w.on('message', (reply) => {

@@ -14,6 +14,7 @@ import { instantiate } from './runtime.js';
 import { sampleRig } from './sample.js';
 import { SpareBuffers, releasedBuffer, detachBuffer, copyIntoSpare } from './spare-buffers.js';
 import { packDecodedSegment } from './packed.js';
+import { FIELD_VALUES } from './field-values.js';  // sampling and posing need every field with values decoded
 import { FIELD_NAMES, LIMITS, RIG_STRINGS, RIG_NUMS, RIG_TABLE, HUMANOID_JOINT_COUNT, METRICS_OPTIONS, RIG_FIGURES, TEAM_FIGURES, RIG_FIGURE_ROW, TEAM_FIGURE_ROW } from './constants.js';
 
 const STRING_ID = RIG_STRINGS.id, STRING_TYPE = RIG_STRINGS.type, STRING_NAME = RIG_STRINGS.name;
@@ -27,14 +28,6 @@ const INTERNAL = Symbol('rigstream.internal');
 const POSITION_FLOATS = HUMANOID_JOINT_COUNT * 3;
 const POSE_FLOATS = POSITION_FLOATS + HUMANOID_JOINT_COUNT * 4;  // rs_rig_pose: positions + world rotations
 const ALL_FIELDS = (1 << FIELD_NAMES.length) - 1;  // rs_decoder_set_fields: every field
-// The values a rig holds per field, from its counts (docs/format.md, "Frames and counts"):
-// sampling and posing need every field with values to have been decoded.
-const FIELD_VALUES = {
-  loc: (rig) => rig.frameCount * 3,
-  boneRot: (rig) => rig.frameCount * rig.numRot * 4,
-  boneOff: (rig) => rig.frameCount * rig.numOff * 3,
-  boneLen: (rig) => rig.numLen,
-};
 // Segment -> { core, pointer, state }: what MotionMetrics.add() needs of a segment, kept out of
 // the segment's public surface.
 const SEGMENT_HANDLES = new WeakMap();
@@ -303,7 +296,8 @@ class Core {
       const rigCount = x.rs_segment_rig_count(pointer) >>> 0;
       const { text, table } = rigText(this, pointer, rigCount);
       const errors = segmentErrors(this, pointer);
-      const source = new Float32Array(this.memory.buffer, x.rs_segment_arena(pointer) >>> 0, x.rs_segment_arena_count(pointer) >>> 0);
+      const arenaPointer = x.rs_segment_arena(pointer) >>> 0, arenaCount = x.rs_segment_arena_count(pointer) >>> 0;
+      const source = new Float32Array(this.memory.buffer, arenaPointer, arenaCount);
       const spare = this.spares.take(source.byteLength);
       const arena = spare ? copyIntoSpare(spare, source) : source.slice();
       return packDecodedSegment({
@@ -591,7 +585,8 @@ class Rig {
 // The rig table of a segment (rs_segment_rig_table, RIG_TABLE columns): a view of WASM memory,
 // valid until the next call into the module.
 function rigTableView(core, pointer, count) {
-  return new Float64Array(core.memory.buffer, core.x.rs_segment_rig_table(pointer) >>> 0, count * RIG_TABLE.width);
+  const table = core.x.rs_segment_rig_table(pointer) >>> 0;
+  return new Float64Array(core.memory.buffer, table, count * RIG_TABLE.width);
 }
 
 // Every rig string of a segment (RIG_STRING_COUNT per rig) as one text from one call,
@@ -1003,7 +998,7 @@ if (typeof Symbol.dispose === 'symbol') {
  */
 export function decodePacked(decoder, input, options) {
   const core = DECODER_CORES.get(decoder);
-  if (!core) throw new SegmentFreedError('the decoder was destroyed');
+  if (!core) throw new SegmentFreedError('decodePacked() needs a live decoder of this module (it was destroyed, or comes from another copy of rigstream)');
   return core.decodePacked(input, options);
 }
 

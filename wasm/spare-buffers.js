@@ -1,5 +1,5 @@
 // Buffers handed back with release() for the next copies out of WASM memory (segment.toArrays()
-// and a worker's reply, which is made of it). Writing into memory the process has written before
+// and the arena copy of a worker's reply). Writing into memory the process has written before
 // is cheaper than into a new ArrayBuffer, whose pages the engine must first get from the system
 // and zero: in Chromium about 2.3 ns a byte here, more than the decode of the segment itself
 // (bench/README-wasm.md, "Reply buffers handed back"). Only this file knows the reuse policy.

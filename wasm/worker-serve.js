@@ -16,7 +16,8 @@
 //       text), made without Segment or Rig objects; pool.js unpacks it.
 //       Nothing but those spares stays allocated in the worker after a reply and no float is
 //       copied on the way back.
-//   any failure                                  -> { id, ok: false, error: { name, code, path, detail, message } }
+//   any failure                                  -> { id, ok: false, error: { name, code, path, detail, message }, input }
+//       input: as above, when returnInput was set
 import { createDecoderFromModule, decodePacked } from './core.js';
 
 /** A structured-clone-safe description of an error (pool.js revives it). */
@@ -61,7 +62,9 @@ export function serve(post) {
       const { result, input, transfer } = await handle(message);
       post(input ? { id: message.id, ok: true, result, input } : { id: message.id, ok: true, result }, transfer);
     } catch (error) {
-      post({ id: message && message.id, ok: false, error: describeError(error) }, []);
+      const input = message && message.returnInput ? inputBuffer(message.input) : null;
+      const reply = { id: message && message.id, ok: false, error: describeError(error) };
+      post(input ? { ...reply, input } : reply, input ? [input] : []);
     }
   };
 }

@@ -21,7 +21,14 @@ export interface PackedSegmentArrays {
   errors: RigError[];
 }
 
-/** A decode reply's `input`: the request's input buffer, handed back when `returnInput` was set. */
 export type WorkerReply =
-  | { id: number; ok: true; result: { variant: 'simd' | 'scalar' } | PackedSegmentArrays; input?: ArrayBuffer }
-  | { id: number; ok: false; error: { name: string; code?: string; path?: string; detail?: string; message: string } };
+  | {
+      id: number; ok: true; result: { variant: 'simd' | 'scalar' } | PackedSegmentArrays;
+      /** The request's input buffer, handed back (transferred) when it set `returnInput`. */
+      input?: ArrayBuffer;
+    }
+  | {
+      id: number; ok: false; error: { name: string; code?: string; path?: string; detail?: string; message: string };
+      /** As on success: the input buffer of a request that set `returnInput`. */
+      input?: ArrayBuffer;
+    };

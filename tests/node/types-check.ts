@@ -102,10 +102,10 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
   const q = new Float32Array(4);
   slerpQuat([0, 0, 0, 1], 0, q, 0, 0.5, q, 0);
   normalizeQuat(q, 0, q, 0);
-  const request: WorkerRequest = { id: 1, op: 'decode', input: text };
+  const request: WorkerRequest = { id: 1, op: 'decode', input: text, returnInput: false };
   const reply: WorkerReply = { id: 1, ok: false, error: { name: 'RigDecodeError', message: '' } };
   const packed: PackedSegmentArrays = { buffer: new ArrayBuffer(0), numbers: new Float64Array(3), strings: ['0.3.0', ''], errors: [] };
-  const decoded: WorkerReply = { id: 2, ok: true, result: packed };
+  const decoded: WorkerReply = { id: 2, ok: true, result: packed, input: new ArrayBuffer(8) };
   return total + lengths.length + copies.length + fromWorker.rigs.length + request.id + reply.id + decoded.id;
 }
 

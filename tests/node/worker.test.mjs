@@ -7,6 +7,9 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { createDecoder, createWorkerDecoder, RigDecodeError } from 'rigstream';
 import { ROOT, tempDir, randomSegment, firstBitDifference } from './helpers.mjs';
+import { MALFORMED_KINDS } from './workers/malformed-reply.mjs';
+import { decodePacked } from '../../dist/core.js';
+import { packSegmentArrays, unpackSegmentArrays } from '../../dist/packed.js';
 
 let tmp;
 before(() => { tmp = tempDir(); });
@@ -69,7 +72,11 @@ test('the worker entry speaks its protocol to a plain worker_threads Worker', as
   const returned = await next();
   worker.postMessage({ id: 6, op: 'decode', input: bytes.slice() });
   const kept = await next();
+  const bad = new TextEncoder().encode('{"version": 3}').buffer;
+  worker.postMessage({ id: 7, op: 'decode', input: bad, returnInput: true }, [bad]);
+  const refused = await next();
   await worker.terminate();
+  assert.ok(!refused.ok && refused.input instanceof ArrayBuffer && refused.input.byteLength === 14, 'a refused input comes back too');
   assert.equal(sent.byteLength, 0, 'the input was transferred');
   assert.ok(returned.ok && returned.input instanceof ArrayBuffer, 'the input came back');
   assert.deepEqual(new Uint8Array(returned.input), bytes, 'unchanged');
@@ -82,6 +89,27 @@ test('the worker entry speaks its protocol to a plain worker_threads Worker', as
   assert.equal(packed.strings[0], JSON.parse(json).version);
   assert.equal(replies[3].ok, false);
   assert.match(replies[3].error.message, /unknown op/);
+});
+
+test("the worker's reply straight from the C segment is what packing segment.toArrays() gives, and unpacks to it", async () => {
+  const decoder = await createDecoder();
+  try {
+    for (const [seed, options] of [[86, undefined], [87, { fields: ['loc', 'boneLen'] }], [88, { fields: [] }], [89, { partial: true }]]) {
+      const { json } = randomSegment(seed, tmp.dir, { maxRigs: 3 });
+      const segment = decoder.decode(json, options);
+      const arrays = segment.toArrays();
+      segment.free();
+      const packed = decodePacked(decoder, json, options);
+      const { buffer: expectedBuffer, ...expected } = packSegmentArrays(arrays);
+      const { buffer, ...got } = packed;
+      assert.deepEqual(got, expected, `seed ${seed}: numbers, strings and errors`);
+      assert.deepEqual(new Float32Array(buffer), new Float32Array(expectedBuffer).subarray(0, buffer.byteLength / 4), `seed ${seed}: values`);
+      assert.deepEqual(unpackSegmentArrays(packed), arrays, `seed ${seed}: unpacked`);
+    }
+    assert.equal(decoder.liveSegments, 0, 'decodePacked() leaves no segment behind');
+  } finally {
+    decoder.destroy();
+  }
 });
 
 test('a pool of 3 workers spreads decodes by pending bytes and returns what one decoder returns', async () => {
@@ -157,12 +185,11 @@ test('pool results equal segment.toArrays() in every property: all fields, some 
 test('a malformed decode reply (a workerUrl that is not this rigstream/worker) rejects that decode, and only that one', async () => {
   const pool = await createWorkerDecoder({ workers: 1, workerUrl: new URL('./workers/malformed-reply.mjs', import.meta.url) });
   try {
-    for (const kind of ['empty', 'no numbers', 'half a rig', 'a number for a string', 'a view past the buffer', 'a fractional offset',
-      'strings past the text', 'text left over']) {
+    for (const kind of Object.keys(MALFORMED_KINDS)) {
       await assert.rejects(pool.decode(kind), (e) => e instanceof TypeError && /decode reply is malformed/.test(e.message) && /workerUrl/.test(e.message), kind);
     }
     const good = await pool.decode('a good one');
-    assert.deepEqual([good.rigs.length, good.rigs[0].id, good.rigs[0].frameCount, good.rigs[0].fields, good.rigs[0].loc.length], [1, 'a', 30, ['loc'], 2]);
+    assert.deepEqual([good.rigs.length, good.rigs[0].id, good.rigs[0].frameCount, good.rigs[0].fields, good.rigs[0].loc.length], [1, 'a', 1, ['loc'], 3]);
     assert.equal(pool.pending, 0);
   } finally {
     pool.terminate();
