@@ -10,10 +10,7 @@ import { readFileSync } from 'node:fs';
 import { createDecoder } from 'rigstream';
 import { decodePacked } from '../dist/core.js';
 import { unpackSegmentArrays } from '../dist/packed.js';
-
-/** Values of a SegmentArrays (bench/pool-decode.mjs counts every decoder's results with it). */
-export const valueCount = (arrays) => arrays.rigs.reduce((sum, rig) =>
-  sum + rig.loc.length + rig.boneRot.length + rig.boneOff.length + rig.boneLen.length, 0);
+import { valueCount } from './process-stats.mjs';
 
 if (!isMainThread && workerData && workerData.ceiling) {
   const { files, simd, release, warm, mainThreadPath } = workerData;

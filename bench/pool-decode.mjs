@@ -27,7 +27,7 @@ import { fileURLToPath } from 'node:url';
 import { performance } from 'node:perf_hooks';
 import { Worker } from 'node:worker_threads';
 import { createDecoder, createWorkerDecoder } from 'rigstream';
-import { valueCount } from './pool-ceiling-worker.mjs';
+import { startMeasure, valueCount } from './process-stats.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '..');
 const args = process.argv.slice(2);
@@ -65,8 +65,7 @@ async function mainThread(files, release) {
   const decoder = await createDecoder({ simd });
   decoder.decodeMany(files.slice(0, WARM_SEGMENTS).map((file) => readFileSync(file)));
   let values = 0, bytes = 0;
-  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
-  const t0 = performance.now();
+  const measured = startMeasure();
   for (const file of files) {
     const input = readFileSync(file);
     bytes += input.length;
@@ -76,38 +75,9 @@ async function mainThread(files, release) {
     segment.free();
     if (release) decoder.release(arrays);
   }
-  const seconds = (performance.now() - t0) / 1000;
-  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0, faults = minorFaults() - faults0;
+  const row = { ...measured(), values, bytes, segments: files.length };
   decoder.destroy();
-  return { seconds, cpu, mainCpu, faults, values, bytes, segments: files.length };
-}
-
-// CPU seconds (user + system) of the whole process, worker threads included, since `start`.
-function cpuSeconds(start) {
-  const used = process.cpuUsage(start);
-  return (used.user + used.system) / 1e6;
-}
-
-// CPU seconds of this process's main thread so far (Linux /proc; NaN elsewhere): what the pool
-// leaves on the main thread (file reads, posting, receiving replies, its garbage collection).
-const ticksPerSecond = 100;  // USER_HZ, 100 on every Linux this runs on
-function statFields(path) {
-  try {
-    const stat = readFileSync(path, 'utf8');
-    return stat.slice(stat.lastIndexOf(')') + 2).split(' ');  // fields from the 3rd (state) on
-  } catch {
-    return null;
-  }
-}
-function mainThreadSeconds() {
-  const fields = statFields(`/proc/self/task/${process.pid}/stat`);
-  return fields ? (Number(fields[11]) + Number(fields[12])) / ticksPerSecond : NaN;  // utime, stime
-}
-// Minor page faults of the whole process so far: fresh memory touched for the first time (each
-// costs microseconds in a virtual machine), the pool's main overhead before replies were packed.
-function minorFaults() {
-  const fields = statFields('/proc/self/stat');
-  return fields ? Number(fields[7]) : NaN;
+  return row;
 }
 
 // Pool: files read on the main thread and handed over (transferred) as they are read, with at
@@ -119,8 +89,7 @@ async function pool(files, workers, workerUrl, release) {
     await Promise.all(files.slice(at, Math.min(WARM_SEGMENTS, at + limit)).map((file) => decoder.decode(readFileSync(file))));
   }
   let values = 0, bytes = 0, next = 0;
-  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
-  const t0 = performance.now();
+  const measured = startMeasure();
   await new Promise((done, fail) => {
     let inFlight = 0;
     const submit = () => {
@@ -140,10 +109,9 @@ async function pool(files, workers, workerUrl, release) {
     };
     submit();
   });
-  const seconds = (performance.now() - t0) / 1000;
-  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0, faults = minorFaults() - faults0;
+  const row = { ...measured(), values, bytes, segments: files.length };
   decoder.terminate();
-  return { seconds, cpu, mainCpu, faults, values, bytes, segments: files.length };
+  return row;
 }
 
 // n workers each decoding every n-th file on its own, started together once all have warmed up.
@@ -156,18 +124,17 @@ async function alone(files, n, release, mainThreadPath) {
     worker.once('error', reject);
   });
   await Promise.all(workers.map(next));
-  const cpu0 = process.cpuUsage(), main0 = mainThreadSeconds(), faults0 = minorFaults();
-  const t0 = performance.now();
+  const measured = startMeasure();
   const totals = await Promise.all(workers.map((worker) => {
     const done = next(worker);
     worker.postMessage('go');
     return done;
   }));
-  const seconds = (performance.now() - t0) / 1000;
-  const cpu = cpuSeconds(cpu0), mainCpu = mainThreadSeconds() - main0, faults = minorFaults() - faults0;
+  const row = { ...measured(), segments: files.length };
   await Promise.all(workers.map((worker) => worker.terminate()));
-  const values = totals.reduce((sum, t) => sum + t.values, 0), bytes = totals.reduce((sum, t) => sum + t.bytes, 0);
-  return { seconds, cpu, mainCpu, faults, values, bytes, segments: files.length };
+  row.values = totals.reduce((sum, t) => sum + t.values, 0);
+  row.bytes = totals.reduce((sum, t) => sum + t.bytes, 0);
+  return row;
 }
 
 try {

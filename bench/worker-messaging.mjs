@@ -12,9 +12,9 @@
 //
 // Usage: node bench/worker-messaging.mjs [--work 500] [--messages 5400] [--workers 1,2] [--keep-inputs]
 import { Worker, isMainThread, parentPort } from 'node:worker_threads';
-import { readFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 import { performance } from 'node:perf_hooks';
+import { startMeasure } from './process-stats.mjs';
 
 const INPUT_BYTES = 170_000, REPLY_BYTES = 264_000, TABLE_NUMBERS = 3 + 23 * 17, IN_FLIGHT = 4;
 
@@ -37,17 +37,6 @@ function calibrate(microseconds) {
     return performance.now() - t0;
   }).sort((a, b) => a - b);
   return Math.round(trial * (microseconds / 1000) / times[4]);
-}
-
-// CPU seconds of the calling thread (Linux /proc; NaN elsewhere).
-function threadSeconds() {
-  try {
-    const stat = readFileSync('/proc/thread-self/stat', 'utf8');
-    const fields = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-    return (Number(fields[11]) + Number(fields[12])) / 100;
-  } catch {
-    return NaN;
-  }
 }
 
 if (!isMainThread) {
@@ -93,12 +82,12 @@ if (!isMainThread) {
   // Each worker spins total/n * work once: the cores alone.
   async function alone(n) {
     const workers = await startWorkers(n);
-    const cpu0 = process.cpuUsage(), main0 = threadSeconds(), t0 = performance.now();
+    const measure = startMeasure();
     await Promise.all(workers.map((w) => new Promise((done) => {
       w.once('message', done);
       w.postMessage({ op: 'alone', work: steps, count: Math.ceil(total / n) });
     })));
-    const row = measured(t0, cpu0, main0, Math.ceil(total / n) * n);
+    const row = perRequest(measure(), Math.ceil(total / n) * n);
     await Promise.all(workers.map((w) => w.terminate()));
     return row;
   }
@@ -107,7 +96,7 @@ if (!isMainThread) {
     const workers = await startWorkers(n);
     const released = [];
     let sent = 0, answered = 0;
-    const cpu0 = process.cpuUsage(), main0 = threadSeconds(), t0 = performance.now();
+    const measure = startMeasure();
     await new Promise((done) => {
       const send = (w) => {
         const id = sent++;
@@ -126,28 +115,22 @@ if (!isMainThread) {
         for (let k = 0; k < IN_FLIGHT && sent < total; k++) send(w);
       }
     });
-    const row = measured(t0, cpu0, main0, total);
+    const row = perRequest(measure(), total);
     await Promise.all(workers.map((w) => w.terminate()));
     return row;
   }
 
-  function measured(t0, cpu0, main0, count) {
-    const seconds = (performance.now() - t0) / 1000;
-    const cpu = process.cpuUsage(cpu0);
-    return {
-      perMessage: seconds / count * 1e6,
-      seconds,
-      cpuPerMessage: (cpu.user + cpu.system) / count,
-      mainPerMessage: (threadSeconds() - main0) / count * 1e6,
-    };
+  // A measurement (process-stats.mjs) per request, in µs.
+  function perRequest({ seconds, cpu, mainCpu }, count) {
+    return { seconds, perMessage: seconds / count * 1e6, cpuPerMessage: cpu / count * 1e6, mainPerMessage: mainCpu / count * 1e6 };
   }
 
   const steps = calibrate(work);
   console.log(`${total} requests of ${work} µs of spinning (${steps} steps); ${cpus().length} cores; Node ${process.version}\n`);
   const mainThread = () => {
-    const cpu0 = process.cpuUsage(), main0 = threadSeconds(), t0 = performance.now();
+    const measure = startMeasure();
     for (let i = 0; i < total; i++) spin(steps);
-    return measured(t0, cpu0, main0, total);
+    return perRequest(measure(), total);
   };
   const rows = [['main thread, no worker', 0, mainThread]];
   for (const n of workerCounts) {

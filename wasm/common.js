@@ -3,6 +3,7 @@
 export { RigDecodeError, SegmentFreedError } from './core.js';
 export { simdSupported } from './runtime.js';
 export { sampleRig, samplePair, createPose, slerpQuat, normalizeQuat } from './sample.js';
+export { FIELD_VALUES } from './field-values.js';
 export {
   ERROR_CODES, LIMIT_NAMES, DEFAULT_LIMITS, FIELD_NAMES,
   HUMANOID_JOINTS, HUMANOID_PARENTS, HUMANOID_JOINT_COUNT, HUMANOID_REST_ROTATIONS,

@@ -296,10 +296,7 @@ class Core {
       const rigCount = x.rs_segment_rig_count(pointer) >>> 0;
       const { text, table } = rigText(this, pointer, rigCount);
       const errors = segmentErrors(this, pointer);
-      const arenaPointer = x.rs_segment_arena(pointer) >>> 0, arenaCount = x.rs_segment_arena_count(pointer) >>> 0;
-      const source = new Float32Array(this.memory.buffer, arenaPointer, arenaCount);
-      const spare = this.spares.take(source.byteLength);
-      const arena = spare ? copyIntoSpare(spare, source) : source.slice();
+      const arena = this.copyArena(x.rs_segment_arena(pointer) >>> 0, x.rs_segment_arena_count(pointer) >>> 0, true);
       return packDecodedSegment({
         version: this.string(x.rs_segment_version(pointer, this.scratch + 4)),
         startFrame: x.rs_segment_start_frame(pointer), endFrame: x.rs_segment_end_frame(pointer), fps: x.rs_segment_fps(pointer),
@@ -308,6 +305,15 @@ class Core {
     } finally {
       this.x.rs_segment_free(pointer);
     }
+  }
+
+  // A Float32Array copy of a segment's arena (`count` floats at `pointer`): into a released
+  // buffer when `reuse` and one fits (spare-buffers.js), else into a new one. The view of WASM
+  // memory is made here, after the caller's module calls.
+  copyArena(pointer, count, reuse) {
+    const source = new Float32Array(this.memory.buffer, pointer, count);
+    const spare = reuse ? this.spares.take(source.byteLength) : null;
+    return spare ? copyIntoSpare(spare, source) : source.slice();
   }
 
   // Runs rs_rig_pose into a scratch area of WASM memory and copies the result into `out`.
@@ -708,9 +714,7 @@ class Segment {
   #copy(reuse) {
     const state = this.#state;
     if (!state.alive) throw new SegmentFreedError('toArrays() on a freed segment');
-    const source = new Float32Array(state.memory.buffer, state.arena, state.arenaCount);
-    const spare = reuse ? this.#core.spares.take(source.byteLength) : null;
-    const arena = spare ? copyIntoSpare(spare, source) : source.slice();
+    const arena = this.#core.copyArena(state.arena, state.arenaCount, reuse);
     const rigs = this.rigs.map((rig) => {
       const part = (view) => arena.subarray((view.byteOffset - state.arena) / 4, (view.byteOffset - state.arena) / 4 + view.length);
       return {

@@ -425,6 +425,12 @@ export function createWorkerDecoder(options?: WorkerDecoderOptions): Promise<Wor
 /** Shape sampleRig needs: a live Rig or any copy. */
 export type SampleableRig = Pick<RigInfo, 'startFrame' | 'endFrame' | 'numRot' | 'numOff' | 'numLen'> & RigFields;
 
+/** How many values each field of a rig holds, from its frame range and counts (docs/format.md,
+ *  "Frames and counts"): loc 3 per frame, boneRot 4 per joint per frame, boneOff 3 per offset per
+ *  frame, boneLen numLen. */
+export const FIELD_VALUES: Readonly<Record<FieldName,
+  (rig: Pick<RigInfo, 'startFrame' | 'endFrame' | 'numRot' | 'numOff' | 'numLen'>) => number>>;
+
 /** The pose of a rig at an absolute, possibly fractional frame (see Rig.sample). */
 export function sampleRig(rig: SampleableRig, frame: number, out?: RigPose): RigPose;
 

@@ -4,6 +4,7 @@
 // zfp values are never exactly unit length; docs/skeleton.md). It mirrors pose::sample of the C++
 // core. Pure JavaScript: works on live segments' views and on copies (rig.copy(),
 // segment.toArrays(), worker results) alike, with no allocation per call.
+import { FIELD_VALUES } from './field-values.js';
 
 // Above this |dot| the quaternions are so close that slerp's sin(theta) loses precision; a
 // normalised linear blend is then accurate to float32.
@@ -119,10 +120,10 @@ export function sampleRig(rig, frame, out) {
     throw new RangeError(`rigstream: sample frame must be a finite number, got ${frame}`);
   }
   const frames = rig.endFrame - rig.startFrame + 1;
-  checkLength('loc', rig.loc, frames * 3);
-  if (rig.numRot > 0) checkLength('boneRot', rig.boneRot, frames * rig.numRot * 4);
-  if (rig.numOff > 0) checkLength('boneOff', rig.boneOff, frames * rig.numOff * 3);
-  if (rig.numLen > 0) checkLength('boneLen', rig.boneLen, rig.numLen);
+  checkLength('loc', rig.loc, FIELD_VALUES.loc(rig));
+  if (rig.numRot > 0) checkLength('boneRot', rig.boneRot, FIELD_VALUES.boneRot(rig));
+  if (rig.numOff > 0) checkLength('boneOff', rig.boneOff, FIELD_VALUES.boneOff(rig));
+  if (rig.numLen > 0) checkLength('boneLen', rig.boneLen, FIELD_VALUES.boneLen(rig));
   const pose = out || createPose(rig);
   checkLength('out.boneRot', pose.boneRot, rig.numRot * 4);
   checkLength('out.boneOff', pose.boneOff, rig.numOff * 3);

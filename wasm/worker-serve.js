@@ -52,19 +52,26 @@ export function serve(post) {
       const decoder = await decoderPromise;
       if (Array.isArray(message.spares)) for (const buffer of message.spares) decoder.release(buffer);
       const result = decodePacked(decoder, message.input, message.options);
-      const input = message.returnInput ? inputBuffer(message.input) : null;
-      return input ? { result, input, transfer: [result.buffer, input] } : { result, transfer: [result.buffer] };
+      return { result, transfer: [result.buffer] };
     }
     throw new Error(`rigstream worker: unknown op ${JSON.stringify(message && message.op)}`);
   }
   return async (message) => {
+    let reply, transfer;
     try {
-      const { result, input, transfer } = await handle(message);
-      post(input ? { id: message.id, ok: true, result, input } : { id: message.id, ok: true, result }, transfer);
+      const handled = await handle(message);
+      reply = { id: message.id, ok: true, result: handled.result };
+      transfer = handled.transfer;
     } catch (error) {
-      const input = message && message.returnInput ? inputBuffer(message.input) : null;
-      const reply = { id: message && message.id, ok: false, error: describeError(error) };
-      post(input ? { ...reply, input } : reply, input ? [input] : []);
+      reply = { id: message && message.id, ok: false, error: describeError(error) };
+      transfer = [];
     }
+    // Decoded or refused, the bytes are no longer needed here.
+    const input = message && message.returnInput ? inputBuffer(message.input) : null;
+    if (input) {
+      reply.input = input;
+      transfer.push(input);
+    }
+    post(reply, transfer);
   };
 }

@@ -64,7 +64,7 @@ test('the module exports every rigstream.h function (the generated WASM_EXPORTS)
 
 test('calling before ready is impossible: only a promise of a decoder is exported', async () => {
   assert.deepEqual(Object.keys(rigstream).sort(), ['DEFAULT_BONE_LENGTHS', 'DEFAULT_LIMITS', 'DEFAULT_OFFSETS',
-    'ERROR_CODES', 'FIELD_NAMES', 'HUMANOID_JOINTS', 'HUMANOID_JOINT_COUNT', 'HUMANOID_PARENTS',
+    'ERROR_CODES', 'FIELD_NAMES', 'FIELD_VALUES', 'HUMANOID_JOINTS', 'HUMANOID_JOINT_COUNT', 'HUMANOID_PARENTS',
     'HUMANOID_REST_ROTATIONS', 'LIMIT_NAMES', 'OFFSET_BASE_JOINTS', 'OFFSET_FRAME_JOINTS', 'OFFSET_JOINTS', 'RIG_FIGURES', 'TEAM_FIGURES',
     'RigDecodeError', 'SegmentFreedError',
     'createDecoder', 'createPose', 'createWorkerDecoder', 'normalizeQuat', 'sampleRig', 'samplePair',

@@ -3,10 +3,9 @@
 // those of libzfp for every segment size, and what cannot be reused is refused or ignored.
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
-import { createDecoder, createWorkerDecoder } from 'rigstream';
+import { createDecoder, createWorkerDecoder, FIELD_NAMES as FIELDS } from 'rigstream';
 import { tempDir, randomSegment, firstBitDifference } from './helpers.mjs';
 
-const FIELDS = ['loc', 'boneRot', 'boneOff', 'boneLen'];
 let tmp;
 let segments;  // random segments of many sizes, with libzfp's values
 before(() => {

@@ -2,7 +2,7 @@
 // it uses the API the way callers do, through the package's exports map.
 import {
   createDecoder, createWorkerDecoder, sampleRig, samplePair, createPose, slerpQuat, normalizeQuat, simdSupported,
-  RigDecodeError, SegmentFreedError, ERROR_CODES, DEFAULT_LIMITS, HUMANOID_JOINTS,
+  RigDecodeError, SegmentFreedError, ERROR_CODES, DEFAULT_LIMITS, HUMANOID_JOINTS, FIELD_VALUES,
 } from 'rigstream';
 import type { Decoder, Segment, Rig, RigArrays, SegmentArrays, RigPose, RigErrorCode, DecoderOptions, ErrorCodeName } from 'rigstream';
 import type { DecodeOptions, FieldName, RigError } from 'rigstream';
@@ -39,8 +39,9 @@ async function use(bytes: Uint8Array, text: string): Promise<number> {
     const pose: RigPose = rig.sample(segment.startFrame + 0.5);
     sampleRig(rig, 3, pose);
     const copy: RigArrays = rig.copy();
+    const expectedRot: number = FIELD_VALUES.boneRot(copy);
     const arrays: SegmentArrays = segment.toArrays();
-    total += copy.numRot + arrays.buffer.byteLength + (segment.rig('x')?.numOff ?? 0);
+    total += copy.numRot + expectedRot + arrays.buffer.byteLength + (segment.rig('x')?.numOff ?? 0);
     const only: DecodeOptions = { fields: ['loc'], rigs: { types: ['ball'] }, partial: true };
     const dashboard: Segment = decoder.decode(bytes, only);
     const fields: readonly FieldName[] = dashboard.rigs[0].fields;

@@ -2,7 +2,7 @@
 // played with AnimationMixer or retargeted with SkeletonUtils. Track values are fresh arrays
 // (never views of decoder memory).
 import * as THREE from 'three';
-import { createPose, samplePair } from 'rigstream';
+import { FIELD_VALUES, createPose, samplePair } from 'rigstream';
 import {
   HUMANOID_JOINTS, HUMANOID_REST_ROTATIONS, HUMANOID_JOINT_COUNT, OFFSET_JOINTS,
   DEFAULT_OFFSETS, boneLengthsOf, isHumanoidRig, offsetJointPosition, worldRotations,
@@ -51,7 +51,8 @@ function collectFrames(list, rigId, from, to) {
 function checkRigData(rig) {
   const frames = rig.endFrame - rig.startFrame + 1;
   const decoded = (field) => !rig.fields || rig.fields.includes(field);  // decode option `fields`
-  if ((decoded('loc') && rig.loc.length < frames * 3) || (decoded('boneRot') && rig.boneRot.length < frames * rig.numRot * 4)) {
+  const short = (field) => decoded(field) && rig[field].length < FIELD_VALUES[field](rig);
+  if (short('loc') || short('boneRot')) {
     throw new RangeError(`toAnimationClip: rig ${JSON.stringify(rig.id)} [${rig.startFrame}, ${rig.endFrame}] has ` +
       `${rig.loc.length} loc and ${rig.boneRot.length} boneRot values for ${frames} frames: a released or evicted segment? ` +
       'Keep a copy (toArrays()) of segments you convert later');
